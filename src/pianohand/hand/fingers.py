@@ -1,0 +1,60 @@
+"""The finger table: piano numbers 1-5 and Shadow Hand codes th/ff/mf/rf/lf."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pianohand.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class Finger:
+    """One finger, independent of which hand or model carries it."""
+
+    number: int  # piano fingering number, 1 = thumb
+    code: str  # Shadow Hand code
+    name: str
+
+    @property
+    def is_thumb(self) -> bool:
+        return self.code == "th"
+
+    def __str__(self) -> str:
+        return self.code
+
+
+FINGERS: tuple[Finger, ...] = (
+    Finger(1, "th", "thumb"),
+    Finger(2, "ff", "index"),
+    Finger(3, "mf", "middle"),
+    Finger(4, "rf", "ring"),
+    Finger(5, "lf", "little"),
+)
+_LOOKUP: dict[str, Finger] = {}
+for _f in FINGERS:
+    for _alias in (str(_f.number), _f.code, _f.name, f"{_f.code}j"):
+        _LOOKUP[_alias] = _f
+
+
+def parse_finger(value: "int | str | Finger") -> Finger:
+    """A finger from its piano number (1-5), code (th, ff, mf, rf, lf) or name (thumb ... little)."""
+    if isinstance(value, Finger):
+        return value
+    key = str(value).strip().lower()
+    if key in _LOOKUP:
+        return _LOOKUP[key]
+    raise ConfigError(
+        f"unknown finger {value!r}: use a piano number 1-5 or th, ff, mf, rf, lf (thumb, index, middle, ring, little)"
+    )
+
+
+def parse_fingers(values: "str | list[int | str] | tuple") -> tuple[Finger, ...]:
+    """Several fingers from a list or a comma-separated string ('2,3' or 'ff,mf'); 'all' for every finger."""
+    if isinstance(values, str):
+        if values.strip().lower() == "all":
+            return FINGERS
+        values = [v for v in values.split(",") if v.strip()]
+    fingers = tuple(parse_finger(v) for v in values)
+    if not fingers:
+        raise ConfigError("no finger given: name at least one of 1-5 or th, ff, mf, rf, lf")
+    return fingers

@@ -1,0 +1,53 @@
+"""Named hand postures (joint angles in radians, names without the hand prefix).
+
+``extended``: flat fingers that reach over the black keys; ``angled``: curved fingers whose
+tips come down steeply on the white keys (thesis Fig. 3.18). ``hover`` is the default
+start posture: fingers gently curved, thumb beside the index finger.
+"""
+
+from __future__ import annotations
+
+from pianohand.errors import ConfigError
+from pianohand.hand.fingers import FINGERS, Finger, parse_finger
+
+
+def _finger_joints(f: Finger, j3: float, j2: float, j1: float) -> dict[str, float]:
+    c = f.code.upper()
+    return {f"{c}J4": 0.0, f"{c}J3": j3, f"{c}J2": j2, f"{c}J1": j1}
+
+
+# (J3, J2, J1) of a long finger; thumb (THJ5, THJ4, THJ3, THJ2, THJ1).
+FINGER_POSTURES: dict[str, tuple[float, float, float]] = {
+    "extended": (0.15, 0.10, 0.10),
+    "angled": (0.65, 0.55, 0.45),
+    "hover": (0.45, 0.35, 0.30),
+    "lifted": (0.10, 0.25, 0.20),
+}
+THUMB_POSTURES: dict[str, tuple[float, float, float, float, float]] = {
+    "extended": (0.35, 0.55, 0.0, 0.0, 0.10),
+    "angled": (0.50, 0.80, 0.0, 0.25, 0.35),
+    "hover": (0.45, 0.70, 0.0, 0.15, 0.25),
+    "lifted": (0.45, 0.45, 0.0, 0.15, 0.25),
+}
+POSTURES = tuple(FINGER_POSTURES)
+
+
+def finger_posture(finger: "Finger | int | str", name: str) -> dict[str, float]:
+    """Joint angles of one finger in a named posture."""
+    f = parse_finger(finger)
+    if name not in FINGER_POSTURES:
+        raise ConfigError(f"unknown posture {name!r}: choose one of {', '.join(POSTURES)}")
+    if f.is_thumb:
+        return {f"THJ{i}": v for i, v in zip((5, 4, 3, 2, 1), THUMB_POSTURES[name])}
+    joints = _finger_joints(f, *FINGER_POSTURES[name])
+    if f.code == "lf":
+        joints["LFJ5"] = 0.0
+    return joints
+
+
+def hand_posture(name: str = "hover", wrist: tuple[float, float] = (0.0, 0.0)) -> dict[str, float]:
+    """Every hand joint in a named posture; ``wrist`` gives (WRJ2, WRJ1)."""
+    q = {"WRJ2": wrist[0], "WRJ1": wrist[1]}
+    for f in FINGERS:
+        q.update(finger_posture(f, name))
+    return q

@@ -1,0 +1,298 @@
+"""Compose a keyboard and mounted hand(s) into one MuJoCo model, with names and ids for every stage.
+
+World frame: x along the keyboard, y away from the player, z up; the nominal keyboard is
+centred on x = 0 with its front edge on y = 0 and its white-key tops on z = 0.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import mujoco
+import numpy as np
+
+from pianohand.errors import ConfigError
+from pianohand.hand import Mount, load_hand
+from pianohand.hand.fingers import FINGERS, Finger, parse_finger
+from pianohand.hand.postures import hand_posture
+from pianohand.hand.shadow import prefix_for
+from pianohand.hand.table import FingerParts, finger_table
+from pianohand.keyboard.layout import Keyboard
+from pianohand.keyboard.mjcf import add_keyboard, key_joint_name, key_site_name
+from pianohand.keyboard.sensing import VelocitySensing
+
+#: Physics step (s). 1 ms resolves a 2 m/s key stroke across the 5 mm switch gap in
+#: 2.5 steps and keeps the stiff key stops and hardened hand contacts stable.
+DEFAULT_TIMESTEP = 0.001
+#: Forearm origin (mount at zero) relative to the nominal keyboard's front-centre point:
+#: puts the hovering index fingertip about 2 cm above the white keys' front part.
+DEFAULT_MOUNT_HOME = (0.0, -0.365, 0.095)
+
+
+@contextmanager
+def _quiet_attach():
+    """Silence MuJoCo's notice about attaching with an empty prefix: hand names already
+    carry their side's prefix (rh_, lh_), which is what the empty prefix keeps."""
+    previous = mujoco.get_mju_user_warning()
+
+    def handler(message: str) -> None:
+        if "empty prefix" not in message:
+            if previous is not None:
+                previous(message)
+            else:
+                warnings.warn(message, RuntimeWarning, stacklevel=3)
+
+    mujoco.set_mju_user_warning(handler)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*empty prefix.*")
+            yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+@dataclass(frozen=True)
+class KeyboardPose:
+    """World pose of the keyboard's front-centre point (x, y, z) and its yaw about z (rad)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+    yaw: float = 0.0
+
+    def frame_origin(self, keyboard: Keyboard) -> np.ndarray:
+        """World position of the keyboard frame's origin (front edge of the lowest key slot)."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        half = keyboard.width / 2
+        return np.array([self.x - c * half, self.y - s * half, self.z])
+
+    def rotation(self) -> np.ndarray:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+    def to_world(self, keyboard: Keyboard, points: np.ndarray) -> np.ndarray:
+        """Keyboard-frame points (…, 3) in world coordinates."""
+        return np.asarray(points) @ self.rotation().T + self.frame_origin(keyboard)
+
+
+@dataclass(frozen=True)
+class MountedHand:
+    """One hand in the scene: which model, its name prefix, fingers and mount."""
+
+    side: str
+    prefix: str
+    model: str
+    mount: Mount
+    home: tuple[float, float, float]
+    fingers: dict[Finger, FingerParts] = field(repr=False)
+
+    def finger(self, finger: "Finger | int | str") -> FingerParts:
+        return self.fingers[parse_finger(finger)]
+
+    @property
+    def mount_joints(self) -> tuple[str, ...]:
+        return tuple(Mount.joint_name(self.prefix, a) for a in self.mount.axes)
+
+    @property
+    def mount_actuators(self) -> tuple[str, ...]:
+        return tuple(Mount.actuator_name(self.prefix, a) for a in self.mount.axes)
+
+    @property
+    def mount_velocity_actuators(self) -> tuple[str, ...]:
+        return tuple(Mount.velocity_actuator_name(self.prefix, a) for a in self.mount.axes)
+
+
+class Scene:
+    """A compiled model of keyboard + hand(s); every later stage takes this object."""
+
+    def __init__(self, model: mujoco.MjModel, keyboard: Keyboard, keyboard_pose: KeyboardPose,
+                 hands: tuple[MountedHand, ...], sensing: VelocitySensing):
+        self.model = model
+        self.keyboard = keyboard
+        self.keyboard_pose = keyboard_pose
+        self.hands = hands
+        self.sensing = sensing
+        notes = list(keyboard.notes)
+        self.key_joint_ids = np.array([self.joint_id(key_joint_name(n)) for n in notes])
+        self.key_qpos_adr = model.jnt_qposadr[self.key_joint_ids]
+        self.key_site_ids = np.array([self.site_id(key_site_name(n)) for n in notes])
+
+    # ----------------------------------------------------------------- ids
+    def _id(self, kind: mujoco.mjtObj, name: str, what: str) -> int:
+        i = mujoco.mj_name2id(self.model, kind, name)
+        if i < 0:
+            raise ConfigError(f"the scene has no {what} named {name!r}")
+        return i
+
+    def joint_id(self, name: str) -> int:
+        return self._id(mujoco.mjtObj.mjOBJ_JOINT, name, "joint")
+
+    def actuator_id(self, name: str) -> int:
+        return self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, name, "actuator")
+
+    def site_id(self, name: str) -> int:
+        return self._id(mujoco.mjtObj.mjOBJ_SITE, name, "site")
+
+    def body_id(self, name: str) -> int:
+        return self._id(mujoco.mjtObj.mjOBJ_BODY, name, "body")
+
+    def qpos_adr(self, joint: str) -> int:
+        return int(self.model.jnt_qposadr[self.joint_id(joint)])
+
+    @property
+    def hand(self) -> MountedHand:
+        """The first (for now the only) hand."""
+        return self.hands[0]
+
+    @cached_property
+    def actuator_names(self) -> tuple[str, ...]:
+        return tuple(mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(self.model.nu))
+
+    @cached_property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(self.model.njnt))
+
+    @cached_property
+    def velocity_actuators(self) -> dict[int, int]:
+        """Velocity feed-forward actuator id -> id of the position actuator on the same joint."""
+        pairs = {}
+        for h in self.hands:
+            for v, p in zip(h.mount_velocity_actuators, h.mount_actuators):
+                pairs[self.actuator_id(v)] = self.actuator_id(p)
+        return pairs
+
+    @cached_property
+    def position_actuators(self) -> np.ndarray:
+        """Ids of all position servos (every actuator but the velocity feed-forward ones)."""
+        vel = set(self.velocity_actuators)
+        return np.array([i for i in range(self.model.nu) if i not in vel])
+
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    # --------------------------------------------------------------- state
+    def make_data(self, posture: str = "hover") -> mujoco.MjData:
+        """Data at rest: keys up, mounts at zero, each hand in ``posture``, servos holding it."""
+        data = mujoco.MjData(self.model)
+        for h in self.hands:
+            for joint, value in hand_posture(posture).items():
+                data.qpos[self.qpos_adr(h.prefix + joint)] = value
+        mujoco.mj_forward(self.model, data)
+        data.ctrl[:] = self.hold_ctrl(data)
+        return data
+
+    def hold_ctrl(self, data: mujoco.MjData) -> np.ndarray:
+        """Controls that hold every servo where it is (velocity feed-forward zero)."""
+        ctrl = np.zeros(self.model.nu)
+        pos = self.position_actuators
+        ctrl[pos] = data.actuator_length[pos]
+        lo, hi = self.model.actuator_ctrlrange[:, 0], self.model.actuator_ctrlrange[:, 1]
+        limited = self.model.actuator_ctrllimited.astype(bool)
+        ctrl[limited] = np.clip(ctrl[limited], lo[limited], hi[limited])
+        return ctrl
+
+    def key_angles(self, data: mujoco.MjData) -> np.ndarray:
+        return data.qpos[self.key_qpos_adr].copy()
+
+    def key_site(self, data: mujoco.MjData, note: int) -> np.ndarray:
+        """World position of a key's site (front edge, centred, top surface)."""
+        return data.site_xpos[self.key_site_ids[self.keyboard.key(note).index]].copy()
+
+    def fingertip(self, data: mujoco.MjData, finger: "Finger | int | str", hand: int = 0) -> np.ndarray:
+        """World position of a fingertip site."""
+        return data.site_xpos[self.site_id(self.hands[hand].finger(finger).site)].copy()
+
+    def describe(self) -> dict[str, object]:
+        """Plain facts about the scene, for ``pianohand info``."""
+        kb = self.keyboard
+        hand_dofs = sum(
+            1 for n in self.joint_names for h in self.hands
+            if n.startswith(h.prefix) and "mount_" not in n
+        )
+        mount_dofs = sum(len(h.mount.axes) for h in self.hands)
+        return {
+            "keyboard": kb.describe(),
+            "keys": kb.n_keys,
+            "white keys": kb.n_white,
+            "black keys": kb.n_keys - kb.n_white,
+            "keyboard width (m)": round(kb.width, 4),
+            "hands": ", ".join(f"{h.side} ({h.model})" for h in self.hands),
+            "mount": ", ".join(
+                f"{a.name} {a.range[0]:+.2f}..{a.range[1]:+.2f} {'m' if a.kind == 'slide' else 'rad'}"
+                for a in self.hand.mount.axes
+            ),
+            "hand DoF": hand_dofs,
+            "mount DoF": mount_dofs,
+            "key DoF": kb.n_keys,
+            "model DoF (nv)": self.model.nv,
+            "actuators": self.model.nu,
+            "timestep (s)": self.timestep,
+        }
+
+
+def build_scene(
+    keyboard: "Keyboard | str | None" = None,
+    hand: str = "builtin",
+    keyboard_pose: KeyboardPose | None = None,
+    mount: Mount | None = None,
+    timestep: float = DEFAULT_TIMESTEP,
+    sensing: VelocitySensing | None = None,
+    side: str = "right",
+    mount_home: tuple[float, float, float] = DEFAULT_MOUNT_HOME,
+    menagerie_root: str | None = None,
+) -> Scene:
+    """Compile keyboard + one mounted hand into a :class:`Scene`.
+
+    ``keyboard`` is a :class:`Keyboard`, a preset name or a range ('36-84'); ``hand`` is
+    'builtin' or 'menagerie'. The mount's home stays put in the world whatever the
+    keyboard pose, so a moved keyboard really is somewhere else for the hand.
+    """
+    if keyboard is None:
+        kb = Keyboard()
+    elif isinstance(keyboard, Keyboard):
+        kb = keyboard
+    else:
+        kb = Keyboard.parse(str(keyboard))
+    if not timestep > 0:
+        raise ConfigError(f"timestep must be positive, got {timestep}")
+    pose = keyboard_pose or KeyboardPose()
+    mount = mount or Mount()
+    sensing = sensing or VelocitySensing()
+    prefix = prefix_for(side)
+
+    spec = mujoco.MjSpec()
+    spec.modelname = "pianohand"
+    spec.compiler.degree = False
+    spec.option.timestep = timestep
+    spec.option.impratio = 10
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # Keys at rest sleep (they rest on their top stop) and wake on contact: the step
+    # then costs what the hand costs, not 88 active stop constraints.
+    spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
+    spec.visual.global_.offwidth = 1280
+    spec.visual.global_.offheight = 720
+    spec.worldbody.add_light(name="top", pos=[0.0, -0.3, 1.5], dir=[0.0, 0.2, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=False)
+
+    add_keyboard(spec, kb, pos=tuple(pose.frame_origin(kb)), yaw=pose.yaw)
+
+    hand_spec = load_hand(hand, side, menagerie_root)
+    for body in hand_spec.bodies:
+        if body.name:
+            body.gravcomp = 1.0
+    frame = mount.build(spec, prefix, np.asarray(mount_home, dtype=float))
+    with _quiet_attach():
+        frame.attach_body(hand_spec.body(f"{prefix}forearm"), "", "")
+        model = spec.compile()
+    mounted = MountedHand(
+        side=side, prefix=prefix, model=str(hand).lower(), mount=mount,
+        home=tuple(float(v) for v in mount_home), fingers=finger_table(prefix),
+    )
+    return Scene(model, kb, pose, (mounted,), sensing)
+
+
+__all__ = ["DEFAULT_TIMESTEP", "KeyboardPose", "MountedHand", "Scene", "build_scene", "FINGERS"]

@@ -1,0 +1,237 @@
+"""Execute controls in MuJoCo and record the MIDI the keyboard emits.
+
+Only this module steps physics. Two ways to drive the scene:
+
+* :meth:`Simulator.track` follows an actuator-space reference sampled at the control rate.
+  It is interpolated linearly to every physics step and run in C through
+  ``mujoco.rollout`` in chunks, so long pieces simulate far faster than real time. Mount
+  axes get the reference's velocity as feed-forward.
+* :meth:`Simulator.run` calls a Python controller at the control rate (slower; for
+  closed-loop experiments and probing).
+
+Both return a :class:`Recording`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import mido
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from pianohand.errors import ConfigError, SimulationError
+from pianohand.fileio import atomic_open
+from pianohand.keyboard.sensing import KeySensor, NoteEvent
+from pianohand.scene import Scene
+
+DEFAULT_CONTROL_RATE = 500.0  # Hz
+MIDI_TICKS_PER_BEAT = 960
+MIDI_TEMPO = 500_000  # µs per beat (120 BPM): one tick is 1/1920 s
+_STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
+_BAD_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+)
+
+Controller = Callable[[float, mujoco.MjData], "np.ndarray | None"]
+
+
+@dataclass
+class Recording:
+    """What the keyboard emitted, and the key angles sampled at the control rate."""
+
+    events: list[NoteEvent]
+    notes: tuple[int, ...]
+    times: np.ndarray  # (T,) control-rate sample times
+    key_angles: np.ndarray  # (T, n_keys) float32, radians
+    duration: float
+    timestep: float
+    info: dict = field(default_factory=dict)
+
+    def note_ons(self) -> list[NoteEvent]:
+        return [e for e in self.events if e.on]
+
+    def notes_played(self) -> list[tuple[float, float, int, int]]:
+        """(onset, offset, note, velocity) of every sounded note, in onset order."""
+        open_: dict[int, NoteEvent] = {}
+        out = []
+        for e in self.events:
+            if e.on:
+                open_[e.note] = e
+            elif e.note in open_:
+                on = open_.pop(e.note)
+                out.append((on.time, e.time, on.note, on.velocity))
+        for on in open_.values():
+            out.append((on.time, self.duration, on.note, on.velocity))
+        return sorted(out)
+
+    def to_midi(self, channel: int = 0) -> mido.MidiFile:
+        """A type-0 MIDI file of the events (120 BPM, 1920 ticks per second)."""
+        mid = mido.MidiFile(type=0, ticks_per_beat=MIDI_TICKS_PER_BEAT)
+        track = mido.MidiTrack()
+        mid.tracks.append(track)
+        track.append(mido.MetaMessage("set_tempo", tempo=MIDI_TEMPO, time=0))
+        ticks_per_second = MIDI_TICKS_PER_BEAT * 1_000_000 / MIDI_TEMPO
+        last = 0
+        for e in sorted(self.events, key=lambda e: (e.time, e.on)):
+            tick = int(round(e.time * ticks_per_second))
+            kind = "note_on" if e.on else "note_off"
+            track.append(mido.Message(kind, note=e.note, velocity=e.velocity, channel=channel, time=tick - last))
+            last = tick
+        end = int(round(self.duration * ticks_per_second))
+        track.append(mido.MetaMessage("end_of_track", time=max(end - last, 0)))
+        return mid
+
+    def save_midi(self, path) -> None:
+        """Write the events to ``path`` atomically."""
+        mid = self.to_midi()
+        with atomic_open(path, "wb") as fh:
+            mid.save(file=fh)
+
+
+class Simulator:
+    """Steps a :class:`Scene` and turns key motion into MIDI events."""
+
+    def __init__(self, scene: Scene, data: mujoco.MjData | None = None,
+                 control_rate: float = DEFAULT_CONTROL_RATE, chunk_seconds: float = 1.0):
+        if control_rate <= 0:
+            raise ConfigError(f"control rate must be positive, got {control_rate}")
+        self.scene = scene
+        self.model = scene.model
+        self.data = data if data is not None else scene.make_data()
+        self.control_rate = float(control_rate)
+        self.chunk_steps = max(1, int(round(chunk_seconds / scene.timestep)))
+        self.sensor = KeySensor(scene.keyboard, scene.sensing)
+        self.sensor.reset(self.data.time, scene.key_angles(self.data))
+        self._nstate = mujoco.mj_stateSize(self.model, _STATE)
+        self._qpos0 = 1  # state layout: time, qpos, qvel, ...
+        self._vel_pairs = np.array(sorted(scene.velocity_actuators.items()), dtype=int).reshape(-1, 2)
+
+    # ------------------------------------------------------------ helpers
+    def _check(self, t: float, qpos: np.ndarray) -> None:
+        bad = [w for w in _BAD_WARNINGS if self.data.warning[w].number > 0]
+        if bad or not np.all(np.isfinite(qpos)):
+            what = ", ".join(mujoco.mjtWarning(w).name for w in bad) or "non-finite state"
+            raise SimulationError(
+                f"physics became unstable at t={t:.4f} s ({what}): lower the timestep or soften the controls"
+            )
+
+    def _recording(self, events, times, angles, start: float) -> Recording:
+        return Recording(
+            events=events, notes=tuple(self.scene.keyboard.notes),
+            times=np.asarray(times), key_angles=np.asarray(angles, dtype=np.float32),
+            duration=float(self.data.time), timestep=self.scene.timestep,
+            info={"start": start},
+        )
+
+    def step_controls(self, times: np.ndarray, ctrl: np.ndarray, t0: float, nstep: int) -> np.ndarray:
+        """Per-physics-step controls (nstep, nu) from a reference: linear interpolation of
+        positions, clipping to control ranges, and reference velocities for feed-forward."""
+        m = self.model
+        dt = self.scene.timestep
+        ts = t0 + dt * np.arange(nstep)
+        out = np.empty((nstep, m.nu))
+        for j in range(m.nu):
+            out[:, j] = np.interp(ts, times, ctrl[:, j])
+        if self._vel_pairs.size:
+            vel = np.gradient(ctrl[:, self._vel_pairs[:, 1]], times, axis=0) if times.size > 1 else np.zeros((1, len(self._vel_pairs)))
+            for k, (v, _) in enumerate(self._vel_pairs):
+                out[:, v] = np.interp(ts, times, vel[:, k])
+        limited = m.actuator_ctrllimited.astype(bool)
+        lo, hi = m.actuator_ctrlrange[limited, 0], m.actuator_ctrlrange[limited, 1]
+        out[:, limited] = np.clip(out[:, limited], lo, hi)
+        return out
+
+    # ------------------------------------------------------------- driving
+    def track(self, times: np.ndarray, ctrl: np.ndarray, duration: float | None = None) -> Recording:
+        """Follow ``ctrl`` (T, nu), sampled at ``times`` (T,) relative to now, for ``duration``
+        seconds (default: to the last sample plus nothing). Controls hold their last value."""
+        times = np.asarray(times, dtype=float)
+        ctrl = np.asarray(ctrl, dtype=float)
+        m, d = self.model, self.data
+        if ctrl.ndim != 2 or ctrl.shape[1] != m.nu or ctrl.shape[0] != times.size or times.size == 0:
+            raise ConfigError(f"reference must be (T, {m.nu}) controls with T times, got {ctrl.shape} and {times.shape}")
+        if not np.all(np.isfinite(ctrl)) or not np.all(np.isfinite(times)):
+            raise ConfigError("reference contains NaN or infinite values")
+        if times.size > 1 and np.any(np.diff(times) <= 0):
+            raise ConfigError("reference times must be strictly increasing")
+        start = float(d.time)
+        total = float(times[-1] if duration is None else duration)
+        if total < 0:
+            raise ConfigError(f"duration must not be negative, got {total}")
+        nsteps = int(round(total / self.scene.timestep))
+        abs_times = times + start
+        events: list[NoteEvent] = []
+        sample_every = max(1, int(round(1.0 / (self.control_rate * self.scene.timestep))))
+        keep_t, keep_q = [], []
+        state0 = np.empty((1, self._nstate))
+        adr = self.scene.key_qpos_adr + self._qpos0
+        done = 0
+        while done < nsteps:
+            n = min(self.chunk_steps, nsteps - done)
+            controls = self.step_controls(abs_times, ctrl, float(d.time), n)
+            mujoco.mj_getState(m, d, state0[0], _STATE)
+            states, _ = rollout.rollout(m, d, state0, controls[None], nstep=n)
+            states = states[0]
+            t = states[:, 0]
+            expected = start + self.scene.timestep * (done + 1 + np.arange(n))
+            if not np.allclose(t, expected, atol=self.scene.timestep * 0.25) or not np.all(np.isfinite(states)):
+                bad = np.flatnonzero(~np.isclose(t, expected, atol=self.scene.timestep * 0.25) | ~np.all(np.isfinite(states), axis=1))
+                when = expected[bad[0]] if bad.size else expected[-1]
+                raise SimulationError(
+                    f"physics became unstable at t={when:.4f} s: lower the timestep or soften the controls"
+                )
+            mujoco.mj_setState(m, d, states[-1], _STATE)
+            d.ctrl[:] = controls[-1]
+            self._check(float(t[-1]), d.qpos)
+            angles = states[:, adr]
+            events += self.sensor.feed(t, angles)
+            keep_t.append(t[::sample_every])
+            keep_q.append(angles[::sample_every])
+            done += n
+        mujoco.mj_forward(m, d)
+        times_out = np.concatenate(keep_t) if keep_t else np.zeros(0)
+        angles_out = np.vstack(keep_q) if keep_q else np.zeros((0, self.scene.keyboard.n_keys))
+        return self._recording(events, times_out, angles_out, start)
+
+    def run(self, controller: Controller, duration: float) -> Recording:
+        """Call ``controller(time, data)`` at the control rate for ``duration`` seconds; it
+        returns new controls (nu,) or None to keep the current ones."""
+        m, d = self.model, self.data
+        if duration < 0:
+            raise ConfigError(f"duration must not be negative, got {duration}")
+        start = float(d.time)
+        dt = self.scene.timestep
+        nsteps = int(round(duration / dt))
+        every = max(1, int(round(1.0 / (self.control_rate * dt))))
+        adr = self.scene.key_qpos_adr
+        events: list[NoteEvent] = []
+        keep_t, keep_q = [], []
+        buf_t = np.empty(every)
+        buf_q = np.empty((every, adr.size))
+        for k in range(nsteps):
+            i = k % every
+            if i == 0:
+                u = controller(float(d.time), d)
+                if u is not None:
+                    u = np.asarray(u, dtype=float)
+                    if u.shape != (m.nu,) or not np.all(np.isfinite(u)):
+                        raise ConfigError(f"controller must return {m.nu} finite controls or None")
+                    d.ctrl[:] = u
+            mujoco.mj_step(m, d)
+            buf_t[i] = d.time
+            buf_q[i] = d.qpos[adr]
+            if i == every - 1 or k == nsteps - 1:
+                self._check(float(d.time), d.qpos)
+                events += self.sensor.feed(buf_t[: i + 1], buf_q[: i + 1])
+                keep_t.append(buf_t[0])
+                keep_q.append(buf_q[0].copy())
+        return self._recording(events, np.array(keep_t), np.array(keep_q).reshape(-1, adr.size), start)
+
+    def finish(self) -> list[NoteEvent]:
+        """Note-offs for keys still sounding now (call at the end of a performance)."""
+        return self.sensor.finish(float(self.data.time))
