@@ -2,7 +2,8 @@
 
 ``extended``: flat fingers that reach over the black keys; ``angled``: curved fingers whose
 tips come down steeply on the white keys (thesis Fig. 3.18). ``hover`` is the default
-start posture: fingers gently curved, thumb beside the index finger.
+start posture: fingers gently curved, thumb beside the index finger. ``curled`` folds a
+finger into the palm, out of the way of the keys.
 """
 
 from __future__ import annotations
@@ -22,12 +23,15 @@ FINGER_POSTURES: dict[str, tuple[float, float, float]] = {
     "angled": (0.65, 0.55, 0.45),
     "hover": (0.45, 0.35, 0.30),
     "lifted": (0.10, 0.25, 0.20),
+    "curled": (1.45, 1.2, 1.0),
 }
 THUMB_POSTURES: dict[str, tuple[float, float, float, float, float]] = {
-    "extended": (0.35, 0.55, 0.0, 0.0, 0.10),
-    "angled": (0.50, 0.80, 0.0, 0.25, 0.35),
-    "hover": (0.45, 0.70, 0.0, 0.15, 0.25),
-    "lifted": (0.45, 0.45, 0.0, 0.15, 0.25),
+    # THJ5 = -0.25 points THJ4's motion almost straight down (thumb presses use J4 only).
+    "extended": (-0.25, 0.15, 0.0, 0.0, 0.10),
+    "angled": (-0.25, 0.35, 0.0, 0.25, 0.35),
+    "hover": (-0.25, 0.25, 0.0, 0.15, 0.25),
+    "lifted": (-0.25, 0.10, 0.0, 0.15, 0.25),
+    "curled": (0.0, 0.0, 0.0, 0.0, 0.0),
 }
 POSTURES = tuple(FINGER_POSTURES)
 

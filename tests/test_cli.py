@@ -1,0 +1,45 @@
+import pytest
+from typer.testing import CliRunner
+
+from pianohand import __version__
+from pianohand.cli import app
+
+runner = CliRunner()
+
+
+def test_version():
+    r = runner.invoke(app, ["--version"])
+    assert r.exit_code == 0 and __version__ in r.output
+
+
+def test_info_prints_the_scene():
+    r = runner.invoke(app, ["info", "--keyboard", "pc-200"])
+    assert r.exit_code == 0
+    for text in ("C2-C6", "49", "builtin", "timestep"):
+        assert text in r.output
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["info", "--keyboard", "bogus"], "unknown keyboard preset"),
+        (["info", "--keyboard", "72-60"], "inverted key range"),
+        (["info", "--keyboard", "C#4-C5"], "is black"),
+        (["info", "--hand", "robot"], "unknown hand model"),
+        (["localize", "--finger", "7"], "unknown finger"),
+    ],
+)
+def test_bad_input_is_one_line(args, words):
+    r = runner.invoke(app, args)
+    assert r.exit_code == 2
+    assert "Traceback" not in r.output
+    lines = [line for line in r.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and words in lines[0], r.output
+
+
+def test_missing_menagerie_is_one_line(monkeypatch, tmp_path):
+    monkeypatch.setenv("MENAGERIE_ROOT", str(tmp_path))
+    r = runner.invoke(app, ["info", "--hand", "menagerie"])
+    assert r.exit_code == 2
+    lines = [line for line in r.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and "MENAGERIE_ROOT" in lines[0]
