@@ -11,8 +11,6 @@ import os
 import platform
 import time
 
-import numpy as np
-
 from pianohand.scene import build_scene
 from pianohand.scripted import press_reference
 from pianohand.sim import Simulator

@@ -88,3 +88,4 @@ def test_any_white_range_builds_or_fails_clearly(lo, hi):
     else:
         with pytest.raises(ConfigError):
             Keyboard(lo, hi)
+

@@ -21,6 +21,8 @@ from pianohand.errors import ConfigError
 from pianohand.hand.fingers import Finger, parse_finger
 from pianohand.keyboard.localize import LineObservation, PlanarPose, fit_pose, two_key_origin
 from pianohand.keyboard.notes import is_black, note_name
+from pianohand.motion import smoothstep5
+from pianohand.keyboard.layout import Keyboard
 from pianohand.scene import KeyboardPose, Scene, build_scene
 from pianohand.sim import Simulator
 
@@ -62,8 +64,7 @@ class Prober:
         start = self._mount_now()
         goal = np.array([xy[0], xy[1], z])
         n = max(2, int(round(duration * self.sim.control_rate)) + 1)
-        s = np.linspace(0.0, 1.0, n)
-        blend = 10 * s**3 - 15 * s**4 + 6 * s**5
+        blend = smoothstep5(np.linspace(0.0, 1.0, n))
         ctrl = np.tile(self._ctrl, (n, 1))
         ctrl[:, self._mount_act] = start + np.outer(blend, goal - start)
         rec = self.sim.track(np.linspace(0.0, duration, n), ctrl)
@@ -155,11 +156,14 @@ def locate_key(prober: Prober, note: int, guess: PlanarPose, edge_offset: float,
     left = _bisect(prober, probe, probe - along * pitch, note)
     right = _bisect(prober, probe, probe + along * pitch, note)
     center = (left + right) / 2
-    # Direction of the key from its measured sides is not observable per key: use the guess
-    # (refined by the caller); the site is where the centre line meets the front edge.
+    # The key's direction is not observable from one key: use the guess (the caller refines it).
+    return LocatedKey(note=note, center=center, edge=edge_raw, site=_site(center, edge_raw, toward, edge_offset))
+
+
+def _site(center: np.ndarray, edge_raw: np.ndarray, toward: np.ndarray, edge_offset: float) -> np.ndarray:
+    """Where a key's centre line meets its front edge; ``toward`` is the keyboard's y axis."""
     edge = edge_raw + toward * edge_offset
-    site = center - toward * float(np.dot(center - edge, toward))
-    return LocatedKey(note=note, center=center, edge=edge_raw, site=site)
+    return center - toward * float(np.dot(center - edge, toward))
 
 
 def calibrate_edge_offset(finger: "Finger | int | str" = "ff", note: int = 60, hand: str = "builtin",
@@ -168,14 +172,15 @@ def calibrate_edge_offset(finger: "Finger | int | str" = "ff", note: int = 60, h
     stops sounding it, measured on a keyboard at its known nominal pose."""
     scene = build_scene(keyboard=keyboard, hand=hand)
     prober = Prober(scene, parse_finger(finger))
-    truth = _true_pose(scene)
+    truth = _planar(scene.keyboard_pose, scene.keyboard)
     located = locate_key(prober, note, truth, edge_offset=0.0)
     return float(truth.to_keyboard(located.edge)[1] * -1.0)
 
 
-def _true_pose(scene: Scene) -> PlanarPose:
-    o = scene.keyboard_pose.frame_origin(scene.keyboard)
-    return PlanarPose(float(o[0]), float(o[1]), scene.keyboard_pose.yaw)
+def _planar(pose: KeyboardPose, keyboard: Keyboard) -> PlanarPose:
+    """The keyboard frame's planar pose for a keyboard placed at ``pose``."""
+    o = pose.frame_origin(keyboard)
+    return PlanarPose(float(o[0]), float(o[1]), pose.yaw)
 
 
 @dataclass(frozen=True)
@@ -209,9 +214,7 @@ def localize(scene: Scene, notes: list[int], finger: Finger, edge_offset: float)
     for n in notes:
         kb.key(n)
     prober = Prober(scene, finger)
-    nominal = KeyboardPose()
-    o = nominal.frame_origin(kb)
-    guess = PlanarPose(float(o[0]), float(o[1]), 0.0)
+    guess = _planar(KeyboardPose(), kb)
     located = [locate_key(prober, n, guess, edge_offset) for n in notes]
     obs = []
     for k in located:
@@ -222,10 +225,7 @@ def localize(scene: Scene, notes: list[int], finger: Finger, edge_offset: float)
     first, last = located[0], located[-1]
     axis = (last.center - first.center) / np.linalg.norm(last.center - first.center)
     toward = np.array([-axis[1], axis[0]])
-    sites = []
-    for k in (first, last):
-        edge = k.edge + toward * edge_offset
-        sites.append(k.center - toward * float(np.dot(k.center - edge, toward)))
+    sites = [_site(k.center, k.edge, toward, edge_offset) for k in (first, last)]
     two = two_key_origin(sites[0], sites[1], np.array(kb.key(first.note).site[:2]), np.array(kb.key(last.note).site[:2]))
     return two, n_key, located, prober.presses, float(prober.sim.data.time)
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import Finger, parse_finger
+from pianohand.motion import smoothstep5
 from pianohand.scene import Scene
 from pianohand.sim import Recording, Simulator
 
@@ -60,8 +61,7 @@ def press_reference(scene: Scene, finger: "Finger | int | str", note: int, ramp:
     t_end = approach + ramp + hold + release + 0.3
     times = np.arange(0.0, t_end + control_dt / 2, control_dt)
     ctrl = np.tile(u0, (times.size, 1))
-    sm = np.clip(times / (approach * 0.75), 0.0, 1.0)
-    sm = 10 * sm**3 - 15 * sm**4 + 6 * sm**5
+    sm = smoothstep5(times / (approach * 0.75))
     for k, a in enumerate(mount_act):
         ctrl[:, a] = u0[a] + sm * (offset[k] - u0[a])
     knots = [0.0, t_press, t_press + ramp, t_press + ramp + hold, t_press + ramp + hold + release]
