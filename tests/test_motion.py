@@ -1,7 +1,6 @@
 from hypothesis import given
 from hypothesis import strategies as st
 
-
 from pianohand.motion import smoothstep5
 
 
