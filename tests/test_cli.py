@@ -27,6 +27,9 @@ def test_info_prints_the_scene():
         (["info", "--keyboard", "C#4-C5"], "is black"),
         (["info", "--hand", "robot"], "unknown hand model"),
         (["localize", "--finger", "7"], "unknown finger"),
+        (["localize", "--keys", "C3,C#4"], "is black"),
+        (["localize", "--keys", "C3"], "at least two different keys"),
+        (["localize", "--keys", "C3,H4"], "note"),
     ],
 )
 def test_bad_input_is_one_line(args, words):

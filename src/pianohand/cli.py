@@ -56,39 +56,63 @@ def info(
 
 @app.command()
 def localize(
-    seed: int = typer.Option(0, help="Seed of the hidden keyboard pose."),
-    keys: str = typer.Option("C3,C4,C5,C6", help="Keys to locate, comma-separated (at least 2)."),
+    seed: int = typer.Option(0, help="Seed of the (first) hidden keyboard pose."),
+    seeds: int = typer.Option(1, min=1, help="How many hidden poses to try (seeds seed, seed+1, ...)."),
+    keys: str = typer.Option("C3,C4,C5,C6", help="White keys to locate, comma-separated (at least 2)."),
     finger: str = typer.Option("ff", help="Finger that probes (1-5 or th, ff, mf, rf, lf)."),
     max_offset: float = typer.Option(0.05, help="Largest hidden offset of the keyboard (m)."),
     max_yaw_deg: float = typer.Option(10.0, help="Largest hidden yaw of the keyboard (degrees)."),
     keyboard: str = typer.Option("full", help="Keyboard preset or range."),
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
 ) -> None:
-    """Find a keyboard hidden at a random pose by pressing keys, and print estimated vs true pose."""
+    """Find a keyboard hidden at random poses by pressing keys; print estimated vs true pose."""
+    import math
+
+    from rich.progress import track
+
     try:
         from pianohand.hand.fingers import parse_finger
         from pianohand.keyboard.notes import parse_note
-        from pianohand.probe import localize_hidden_keyboard
+        from pianohand.keyboard.layout import Keyboard
+        from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
 
-        notes = [parse_note(k) for k in keys.split(",") if k.strip()]
-        result = localize_hidden_keyboard(
-            seed=seed, notes=notes, finger=parse_finger(finger), max_offset=max_offset,
-            max_yaw=max_yaw_deg * 3.141592653589793 / 180, keyboard=keyboard, hand=hand,
-        )
+        notes = check_keys(Keyboard.parse(keyboard), [parse_note(k) for k in keys.split(",") if k.strip()])
+        probe_finger = parse_finger(finger)
+        cal = calibrate_probe(probe_finger, hand=hand, keyboard=keyboard)
+        results = [
+            localize_hidden_keyboard(
+                seed=s, notes=notes, finger=probe_finger, max_offset=max_offset,
+                max_yaw=math.radians(max_yaw_deg), keyboard=keyboard, hand=hand, calibration=cal,
+            )
+            for s in track(range(seed, seed + seeds), description="localizing", console=err_console,
+                           transient=True, disable=seeds == 1)
+        ]
     except PianohandError as exc:
         _fail(exc)
-    table = Table(title=f"keyboard localization (seed {seed})")
-    for col in ("method", "x (mm)", "y (mm)", "yaw (deg)", "position error (mm)", "yaw error (deg)"):
+    console.print(f"probe calibration: edge offset {cal.edge_offset * 1e3:.2f} mm, lateral offset {cal.lateral_offset * 1e3:.2f} mm")
+    table = Table(title="keyboard localization")
+    for col in ("seed", "method", "x (mm)", "y (mm)", "yaw (deg)", "position error (mm)", "yaw error (deg)"):
         table.add_column(col, justify="right")
-    t = result.true_pose
-    table.add_row("true", f"{t.x * 1e3:.2f}", f"{t.y * 1e3:.2f}", f"{t.yaw * 180 / 3.141592653589793:.3f}", "", "")
-    for name, est in (("two-key", result.two_key), (f"{len(result.located)}-key", result.n_key)):
-        table.add_row(
-            name, f"{est.x * 1e3:.2f}", f"{est.y * 1e3:.2f}", f"{est.yaw * 180 / 3.141592653589793:.3f}",
-            f"{result.position_error(est) * 1e3:.3f}", f"{result.yaw_error(est) * 180 / 3.141592653589793:.4f}",
-        )
+    for s, r in zip(range(seed, seed + seeds), results):
+        t = r.true_pose
+        table.add_row(str(s), "true", f"{t.x * 1e3:.2f}", f"{t.y * 1e3:.2f}", f"{math.degrees(t.yaw):.3f}", "", "")
+        for name, est in (("two-key", r.two_key), (f"{len(r.located)}-key", r.n_key)):
+            table.add_row(
+                "", name, f"{est.x * 1e3:.2f}", f"{est.y * 1e3:.2f}", f"{math.degrees(est.yaw):.3f}",
+                f"{r.position_error(est) * 1e3:.3f}", f"{math.degrees(r.yaw_error(est)):.4f}",
+            )
     console.print(table)
-    console.print(f"{result.presses} presses, {result.sim_time:.1f} s simulated")
+    summary = Table(title=f"errors over {seeds} pose(s)")
+    for col in ("method", "mean (mm)", "worst (mm)", "mean (deg)", "worst (deg)"):
+        summary.add_column(col, justify="right")
+    for name, e in summarize(results).items():
+        label = "two-key" if name == "two_key" else f"{len(notes)}-key"
+        summary.add_row(label, f"{e.mean_position * 1e3:.3f}", f"{e.worst_position * 1e3:.3f}",
+                        f"{math.degrees(e.mean_yaw):.4f}", f"{math.degrees(e.worst_yaw):.4f}")
+    console.print(summary)
+    presses = sum(r.presses for r in results)
+    sim_time = sum(r.sim_time for r in results)
+    console.print(f"{presses} presses, {sim_time:.1f} s simulated")
 
 
 def run() -> None:  # pragma: no cover - entry point helper

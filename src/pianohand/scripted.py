@@ -19,10 +19,13 @@ from pianohand.sim import Recording, Simulator
 
 #: Default press amounts (rad) per press actuator: fingers (J3, J0), thumb (J4,).
 FINGER_PRESS = (0.9, 0.0)
-THUMB_PRESS = (0.7,)
+THUMB_PRESS = (0.6,)
 #: Where the fingertip site waits: along the key from its front edge, and above its top.
 HOVER_DEPTH = 0.045
 HOVER_HEIGHT = 0.026
+#: The thumb tip swings about 8 mm toward higher keys as THJ4 presses, and its distal
+#: capsule lies across the keys: waiting 11 mm to the left makes it land on its own key.
+THUMB_LATERAL = -0.011
 
 
 @dataclass(frozen=True)
@@ -34,8 +37,10 @@ class PressResult:
 def press_reference(scene: Scene, finger: "Finger | int | str", note: int, ramp: float,
                     hold: float = 0.2, amount: tuple[float, ...] | None = None,
                     approach: float = 0.4, release: float = 0.3, control_dt: float = 0.002,
-                    data=None) -> tuple[np.ndarray, np.ndarray, float]:
-    """Reference (times, ctrl) that brings ``finger`` over ``note`` and presses it.
+                    data=None, lateral: float | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+    """Reference (times, ctrl) that brings ``finger`` over ``note`` and presses it; the
+    fingertip waits ``lateral`` (m) to the right of the key's centre line (default: 0, and
+    ``THUMB_LATERAL`` for the thumb, whose tip swings sideways as it presses).
 
     Returns the times, the controls and the time the press ramp starts."""
     if ramp <= 0 or hold < 0:
@@ -47,7 +52,10 @@ def press_reference(scene: Scene, finger: "Finger | int | str", note: int, ramp:
     key = scene.keyboard.key(note)
     site = scene.key_site(d, note)
     c, s = np.cos(scene.keyboard_pose.yaw), np.sin(scene.keyboard_pose.yaw)
-    target = site + np.array([-s, c, 0.0]) * (0.03 if key.black else HOVER_DEPTH) + np.array([0.0, 0.0, HOVER_HEIGHT])
+    if lateral is None:
+        lateral = THUMB_LATERAL if f.is_thumb else 0.0
+    target = (site + np.array([-s, c, 0.0]) * (0.03 if key.black else HOVER_DEPTH)
+              + np.array([c, s, 0.0]) * lateral + np.array([0.0, 0.0, HOVER_HEIGHT]))
     tip = scene.fingertip(d, f)
     mount_adr = [scene.qpos_adr(j) for j in hand.mount_joints[:3]]
     offset = target - tip + d.qpos[mount_adr]
@@ -74,9 +82,9 @@ def press_reference(scene: Scene, finger: "Finger | int | str", note: int, ramp:
 
 def scripted_press(scene: Scene, finger: "Finger | int | str", note: int, ramp: float, **kwargs) -> PressResult:
     """Simulate one scripted press from rest and return what the keyboard emitted. For the
-    thumb the other fingers are curled (the hand sits lower and further in)."""
+    thumb, the thumb is angled and the other fingers raised, clear of the keys."""
     f = parse_finger(finger)
-    others = {o: "curled" for o in scene.hand.fingers if o != f} if f.is_thumb else None
+    others = {o: ("angled" if o == f else "raised") for o in scene.hand.fingers} if f.is_thumb else None
     sim = Simulator(scene, scene.make_data(fingers=others))
     times, ctrl, t_press = press_reference(scene, finger, note, ramp, data=sim.data, **kwargs)
     rec = sim.track(times, ctrl)

@@ -14,7 +14,7 @@ import mujoco
 
 from pianohand import collision
 from pianohand.errors import ModelNotFoundError
-from pianohand.hand.shadow import prefix_for
+from pianohand.hand.shadow import add_distal_coupling, prefix_for
 
 ROBOT = "shadow_hand"
 _HOWTO = (
@@ -46,7 +46,8 @@ def find_menagerie_xml(side: str = "right", root: str | os.PathLike | None = Non
 
 def load_menagerie_hand(side: str = "right", root: str | os.PathLike | None = None) -> mujoco.MjSpec:
     """MjSpec of the Menagerie hand as published (names prefixed ``rh_``/``lh_``), its
-    forearm moved to the origin in the built-in hand's frame."""
+    forearm moved to the origin in the built-in hand's frame, with the same J1/J2 coupling
+    spring as the built-in hand (:func:`~pianohand.hand.shadow.add_distal_coupling`)."""
     prefix = prefix_for(side)
     path = find_menagerie_xml(side, root)
     spec = mujoco.MjSpec.from_file(str(path))
@@ -58,4 +59,5 @@ def load_menagerie_hand(side: str = "right", root: str | os.PathLike | None = No
         if geom.contype or geom.conaffinity:
             geom.contype = collision.HAND_CONTYPE
             geom.conaffinity = collision.HAND_CONAFFINITY
+    add_distal_coupling(spec, side)
     return spec

@@ -3,7 +3,9 @@
 ``extended``: flat fingers that reach over the black keys; ``angled``: curved fingers whose
 tips come down steeply on the white keys (thesis Fig. 3.18). ``hover`` is the default
 start posture: fingers gently curved, thumb beside the index finger. ``curled`` folds a
-finger into the palm, out of the way of the keys.
+finger into the palm; ``raised`` straightens it and lifts it 0.2 rad above the palm — both
+keep a finger out of the way of the keys. For thumb presses the other fingers are raised
+and the thumb angled, which makes the thumb the lowest part of the hand.
 """
 
 from __future__ import annotations
@@ -12,26 +14,30 @@ from pianohand.errors import ConfigError
 from pianohand.hand.fingers import FINGERS, Finger, parse_finger
 
 
-def _finger_joints(f: Finger, j3: float, j2: float, j1: float) -> dict[str, float]:
+def _finger_joints(f: Finger, j3: float, j0: float) -> dict[str, float]:
+    """J0 is shared equally by J1 and J2, where the hand's coupling spring puts it."""
     c = f.code.upper()
-    return {f"{c}J4": 0.0, f"{c}J3": j3, f"{c}J2": j2, f"{c}J1": j1}
+    return {f"{c}J4": 0.0, f"{c}J3": j3, f"{c}J2": j0 / 2, f"{c}J1": j0 / 2}
 
 
-# (J3, J2, J1) of a long finger; thumb (THJ5, THJ4, THJ3, THJ2, THJ1).
-FINGER_POSTURES: dict[str, tuple[float, float, float]] = {
-    "extended": (0.15, 0.10, 0.10),
-    "angled": (0.65, 0.55, 0.45),
-    "hover": (0.45, 0.35, 0.30),
-    "lifted": (0.10, 0.25, 0.20),
-    "curled": (1.45, 1.2, 1.0),
+# (J3, J0 = J1 + J2) of a long finger; thumb (THJ5, THJ4, THJ3, THJ2, THJ1).
+FINGER_POSTURES: dict[str, tuple[float, float]] = {
+    "extended": (0.15, 0.20),
+    "angled": (0.65, 1.00),
+    "hover": (0.45, 0.65),
+    "lifted": (0.10, 0.45),
+    "curled": (1.45, 2.20),
+    "raised": (-0.20, 0.0),
 }
 THUMB_POSTURES: dict[str, tuple[float, float, float, float, float]] = {
     # THJ5 = -0.25 points THJ4's motion almost straight down (thumb presses use J4 only).
     "extended": (-0.25, 0.15, 0.0, 0.0, 0.10),
-    "angled": (-0.25, 0.35, 0.0, 0.25, 0.35),
+    # THJ4 = 0.55 brings the thumb tip 1 cm below the rest of the hand, ready to press.
+    "angled": (-0.25, 0.55, 0.0, 0.2, 0.2),
     "hover": (-0.25, 0.25, 0.0, 0.15, 0.25),
     "lifted": (-0.25, 0.10, 0.0, 0.15, 0.25),
     "curled": (0.0, 0.0, 0.0, 0.0, 0.0),
+    "raised": (-0.25, 0.10, 0.0, 0.15, 0.25),
 }
 POSTURES = tuple(FINGER_POSTURES)
 

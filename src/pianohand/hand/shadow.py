@@ -201,6 +201,10 @@ LINKS: tuple[LinkSpec, ...] = tuple(_links())
 
 # J1+J2 of each finger are driven together through a fixed tendon (J0).
 COUPLED_FINGERS = ("FF", "MF", "RF", "LF")
+#: Stiffness (N·m/rad) of a spring on J1 − J2 that shares J0 between the two joints as the
+#: real hand's coupling spring does. The reference model has only the J0 tendon, which
+#: leaves the split free: repeated presses then ratchet J2 open and J1 closed.
+DISTAL_COUPLING_STIFFNESS = 0.1
 
 _MIDDLE_DISTAL = dict(kp=0.5, ctrlrange=(0.0, 3.1415), forcerange=(-1.0, 1.0), tendon=True)
 
@@ -245,6 +249,19 @@ def prefix_for(side: str) -> str:
     return "rh_" if side == "right" else "lh_"
 
 
+def add_distal_coupling(spec: mujoco.MjSpec, side: str = "right",
+                        stiffness: float = DISTAL_COUPLING_STIFFNESS) -> None:
+    """Add, for each coupled finger, a spring tendon ``<prefix><F>J12`` = J1 − J2 at rest
+    length 0, so that J1 = J2 when the finger is free and contact can still bend J1."""
+    prefix = prefix_for(side)
+    for f in COUPLED_FINGERS:
+        tendon = spec.add_tendon(name=f"{prefix}{f}J12")
+        tendon.wrap_joint(f"{prefix}{f}J1", 1.0)
+        tendon.wrap_joint(f"{prefix}{f}J2", -1.0)
+        tendon.stiffness = [stiffness, 0.0, 0.0]  # linear spring (higher terms unused)
+        tendon.springlength = [0.0, 0.0]
+
+
 def build_shadow_hand(side: str = "right") -> mujoco.MjSpec:
     """A fresh MjSpec of the built-in hand, names prefixed as the reference model's
     (``rh_forearm``, ``rh_FFJ3``, ``rh_A_FFJ0``); the root body's origin is the forearm frame."""
@@ -284,6 +301,7 @@ def build_shadow_hand(side: str = "right") -> mujoco.MjSpec:
         tendon = spec.add_tendon(name=f"{prefix}{f}J0")
         tendon.wrap_joint(f"{prefix}{f}J2", 1.0)
         tendon.wrap_joint(f"{prefix}{f}J1", 1.0)
+    add_distal_coupling(spec, side)
     for a in ACTUATORS:
         act = spec.add_actuator(
             name=prefix + a.name, target=prefix + a.target,

@@ -41,26 +41,32 @@ def two_key_origin(key1: np.ndarray, key2: np.ndarray, model1: np.ndarray, model
 
     ``key1``/``key2`` are measured world xy positions of two keys' frames, ``model1``/``model2``
     the same frames in the keyboard model (keyboard-frame xy). The triangle key1-key2-origin
-    is solved from its side lengths, rotated into place and added to key1; the keyboard's
-    x axis points from key1 to key2 (key2 must be the higher key).
+    gives the origin relative to key1 along the key1->key2 line (eq. 3.1, ``C_x`` from the
+    three side lengths), which is then rotated into place and added to key1 (eq. 3.2).
+
+    The triangle's height ``C_y`` is taken from the model (the signed distance of the origin
+    from the model's key1->key2 line) rather than as ``sqrt(b² - C_x²)``: the two agree
+    when the measured lengths match the model, but where the origin is nearly on the line
+    through the keys — here it is, all three lie on the front edge — the square root turns
+    a 0.03 mm length error into a 5 mm height error.
     """
     k1, k2 = np.asarray(key1, float)[:2], np.asarray(key2, float)[:2]
     m1, m2 = np.asarray(model1, float)[:2], np.asarray(model2, float)[:2]
     c = float(np.linalg.norm(k2 - k1))  # measured key1 -> key2
-    if c < 1e-6:
+    c_model = float(np.linalg.norm(m2 - m1))
+    if c < 1e-6 or c_model < 1e-6:
         raise ConfigError("the two keys are at the same place: press two different keys")
     b = float(np.linalg.norm(m1))  # key1 -> origin, from the model
     a = float(np.linalg.norm(m2))  # key2 -> origin, from the model
     cx = (b * b + c * c - a * a) / (2 * c)  # eq. 3.1
-    cy = math.sqrt(max(b * b - cx * cx, 0.0))
-    # The origin lies on the side of the key1->key2 line given by the model (front-left corner).
-    side = -1.0 if (m2 - m1)[0] * (0 - m1)[1] - (m2 - m1)[1] * (0 - m1)[0] < 0 else 1.0
+    u = (m2 - m1) / c_model
+    cy = float(u[0] * (0 - m1)[1] - u[1] * (0 - m1)[0])  # signed height of the origin
     diff = k2 - k1
     theta = math.atan2(diff[1], diff[0])  # eq. 3.2: direction of the key1->key2 vector
     rot = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
-    origin = k1 + rot @ np.array([cx, side * cy])
+    origin = k1 + rot @ np.array([cx, cy])
     # The model's key1->key2 direction may not be the keyboard x axis exactly (keys at other depths).
-    model_dir = math.atan2((m2 - m1)[1], (m2 - m1)[0])
+    model_dir = math.atan2(u[1], u[0])
     return PlanarPose(float(origin[0]), float(origin[1]), theta - model_dir)
 
 
