@@ -21,3 +21,12 @@ class ModelNotFoundError(PianohandError, FileNotFoundError):
 
 class SimulationError(PianohandError, RuntimeError):
     """The physics became unstable or a simulation could not run."""
+
+
+class TrajectoryError(PianohandError, ValueError):
+    """A trajectory is malformed (times not increasing, NaNs, mismatched shapes)."""
+
+
+class LimitViolation(PianohandError, ValueError):
+    """A trajectory exceeds a joint's velocity or acceleration limit; the message names
+    the joint, the limit and the time."""
