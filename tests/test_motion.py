@@ -78,7 +78,9 @@ def float_floor(traj):
     if traj.times.size < 2:
         return 0.0, 0.0
     h = np.diff(traj.times).min()
-    e = np.finfo(float).eps * max(1.0, np.abs(traj.positions).max())
+    # Rounding of the knot times (ulp of |t|) shifts positions by up to |v|·ε·|t|.
+    e = np.finfo(float).eps * (max(1.0, np.abs(traj.positions).max())
+                               + np.abs(traj.velocities).max() * np.abs(traj.times).max())
     return 240 * e / h, 720 * e / (h * h)
 
 
@@ -173,17 +175,21 @@ def test_ptp_respects_every_joints_own_limits_and_boundaries(problem, vs, acs):
     prof = ptp_profile(start, goal, lim.scaled(vs, acs))
     assert np.all(np.abs(prof.acceleration) <= lim.acceleration * acs * (1 + RTOL))
     assert np.all(np.abs(prof.deceleration) <= lim.deceleration * acs * (1 + RTOL))
-    # Every moving joint moves through all of the common phases: none finishes early.
+    # All joints start and end together: every moving joint is still moving just after
+    # the start and just before the end, and still joints never move.
     moving = np.abs(goal - start) > 1e-12
     if traj.duration > 0:
-        inner = traj.sample(traj.duration * np.array([0.25, 0.5, 0.75]) if prof.t_cruise > prof.t_accel else
-                            traj.duration * np.array([0.2, 0.8])).velocities
+        inner = traj.sample(traj.duration * np.array([1e-6, 0.01, 0.5, 0.99, 1 - 1e-6])).velocities
         assert np.all(np.abs(inner[:, moving]) > 0)
         assert np.all(inner[:, ~moving] == 0)
-    # Never slower than the strictest-limit (Pilz) plan, never faster than the leader alone.
-    alone = [single_joint_duration(g - s, v, a, d) for s, g, v, a, d in
-             zip(start, goal, lim.velocity * vs, lim.acceleration * acs, lim.deceleration * acs)]
-    assert traj.duration >= max(alone) * (1 - 1e-12)
+        # Joints on the leader's phases switch when it does.
+        sync = prof.synchronized & moving
+        assert np.all(prof.t_accel[sync] == prof.t_accel[prof.leader])
+        assert np.all(prof.t_cruise[sync] == prof.t_cruise[prof.leader])
+    # Exactly the leader's own time-optimal duration; never slower than the strictest-limit
+    # (Pilz) plan.
+    alone = single_joint_duration(goal - start, lim.velocity * vs, lim.acceleration * acs, lim.deceleration * acs)
+    assert traj.duration == pytest.approx(np.max(alone), rel=1e-12, abs=1e-15)
     strict = JointLimits.uniform(lim.names, lim.velocity.min(), lim.acceleration.min(), lim.deceleration.min())
     assert traj.duration <= ptp(start, goal, strict, vs, acs).duration * (1 + 1e-12)
 
@@ -211,6 +217,18 @@ def test_ptp_uses_each_joints_own_limits_not_the_strictest():
     assert traj.duration == pytest.approx(single_joint_duration(1.0, 2.0, 8.0, 8.0), rel=1e-12)
     pilz = ptp([0.0, 0.0], [1.0, 0.05], JointLimits.uniform(("a", "b"), 0.2, 0.8))
     assert pilz.duration > 4 * traj.duration
+
+
+def test_a_joint_that_cannot_follow_the_leaders_phases_uses_its_own():
+    # b leads (1.41 s); on b's long phases a would need 1.41 rad/s > its 1 rad/s limit.
+    lim = JointLimits(("a", "b"), [1.0, 10.0], [100.0, 1.0])
+    prof = ptp_profile(np.zeros(2), np.array([1.0, 0.5]), lim)
+    assert prof.leader == 1 and prof.duration == pytest.approx(math.sqrt(2.0), rel=1e-12)
+    assert list(prof.synchronized) == [False, True]
+    assert abs(prof.peak_velocity[0]) <= 1.0 and abs(prof.acceleration[0]) <= 100.0
+    traj = ptp(np.zeros(2), np.array([1.0, 0.5]), lim)
+    traj.check_limits(lim)
+    assert np.allclose(traj.positions[-1], [1.0, 0.5], atol=0) and traj.duration == prof.duration
 
 
 def test_ptp_zero_motion_and_still_joints():
@@ -249,9 +267,11 @@ def test_blend_is_continuous_within_limits_and_never_slower(seq):
         out = blend(motions, radius, lim)
     traj = out.trajectory
     assert np.all(np.diff(traj.times) > 0)
-    assert traj.limit_violation(lim, rtol=RTOL) is None
+    fv, fa = float_floor(traj)
+    vmax, _, amax, _ = traj.extrema()
+    assert np.all(vmax <= lim.velocity * (1 + RTOL) + fv) and np.all(amax <= lim.acceleration * (1 + RTOL) + fa)
     vmax, amax = dense_max(traj)
-    assert np.all(vmax <= lim.velocity * (1 + RTOL)) and np.all(amax <= lim.acceleration * (1 + RTOL))
+    assert np.all(vmax <= lim.velocity * (1 + RTOL) + fv) and np.all(amax <= lim.acceleration * (1 + RTOL) + fa)
     assert traj.duration <= out.stop_and_go_duration + 1e-12
     assert out.saved == pytest.approx(sum(j.overlap for j in out.junctions), abs=1e-9)
     assert np.allclose(traj.positions[0], pts[0], atol=1e-12) and np.allclose(traj.positions[-1], pts[-1], atol=1e-12)

@@ -79,7 +79,7 @@ def _time_inside(motion: JointTrajectory, point: np.ndarray, radius: float, weig
     else:
         k = outside[0]
         lo, hi = tt[max(k - 1, 0)], tt[k]
-    for _ in range(50):  # bisect the crossing
+    for _ in range(32):  # bisect the crossing (to ~1e-11 of the motion)
         mid = 0.5 * (lo + hi)
         d = np.linalg.norm((motion.sample(mid).positions - point) * weights)
         if (d > radius) == at_end:
@@ -101,6 +101,26 @@ def _snap(t: np.ndarray, knots: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     return out
 
 
+def _nearest_knot(t: float, knots: np.ndarray) -> float:
+    """``t``, or the knot within SNAP of it."""
+    k = knots[int(np.argmin(np.abs(knots - t)))]
+    return float(k) if abs(k - t) <= SNAP else float(t)
+
+
+def _merge_close(grid: np.ndarray, special: np.ndarray, tol: float) -> np.ndarray:
+    """Sorted union of ``grid`` and ``special`` times without grid points closer than
+    ``tol`` to a special one (special points win: they are where the motions switch phase)."""
+    special = np.unique(special)
+    if special.size:
+        keep = np.concatenate([[True], np.diff(special) > 1e-12 * max(1.0, float(grid[-1]))])
+        special = special[keep]
+        near = np.min(np.abs(grid[:, None] - special[None, :]), axis=1) <= tol
+        near[[0, -1]] = False  # the window's own ends stay
+        grid = grid[~near]
+        special = special[(special > grid[0] + tol) & (special < grid[-1] - tol)]
+    return np.unique(np.concatenate([grid, special]))
+
+
 def _window(first: JointTrajectory, second: JointTrajectory, tail: float, head: float, overlap: float,
             samples: int) -> JointTrajectory:
     """The mixed motion over a window of length tail + head − overlap, on local time [0, Tb]."""
@@ -111,7 +131,9 @@ def _window(first: JointTrajectory, second: JointTrajectory, tail: float, head: 
     k1 = first.times[(first.times > t1_0) & (first.times < first.end_time)] - t1_0
     k2 = second.times[(second.times > second.start_time) & (second.times < t2_0 + tb)] - t2_0
     ends = [tail, second.start_time - t2_0]  # where the first motion ends, the second starts
-    w = np.unique(np.concatenate([w, k1, k2, [e for e in ends if 0.0 < e < tb]]))
+    special = np.concatenate([k1, k2, [e for e in ends if 0.0 < e < tb]])
+    step = tb / samples
+    w = _merge_close(w, special, 0.25 * step)
     s = w / tb
     al, dal, ddal = smoothstep5_derivatives(s)
     al, dal, ddal = al[:, None], dal[:, None] / tb, ddal[:, None] / (tb * tb)
@@ -138,6 +160,23 @@ def _window(first: JointTrajectory, second: JointTrajectory, tail: float, head: 
 
     pos, vel, acc = part("right")
     _, _, acc_before = part("left")
+    # A phase switch closer than a quarter step to another knot would leave an interval
+    # so short that rounding of its knot times and positions dominates its quintic; where
+    # the switch barely changes the blend's acceleration (the window's ends, where α is 0
+    # or 1), it is dropped.
+    short = np.flatnonzero(np.diff(w) < 0.25 * step)
+    if short.size:
+        drop = np.zeros(w.size, bool)
+        jump = np.abs(acc - acc_before).max(axis=1)
+        scale = max(1.0, float(np.abs(acc).max()))
+        for i in short:
+            for k in (i, i + 1):
+                if 0 < k < w.size - 1 and not drop[k] and jump[k] <= 1e-9 * scale:
+                    drop[k] = True
+                    break
+        if np.any(drop):
+            keep = ~drop
+            w, pos, vel, acc, acc_before = w[keep], pos[keep], vel[keep], acc[keep], acc_before[keep]
     return JointTrajectory(first.joint_names, w, pos, vel, acc, acc_before)
 
 
@@ -217,6 +256,9 @@ def blend(motions: Sequence[JointTrajectory], radius: "float | Sequence[float]",
                 warnings.warn(f"blend radius {radii[k]:.4g} at junction {k} is larger than the motions allow; "
                               "clamped", BlendWarning, stacklevel=2)
                 tail, head = min(tail, tail_max), min(head, head_max)
+            # A window border within SNAP of a phase switch moves onto it: no sliver interval.
+            tail = first.end_time - _nearest_knot(first.end_time - tail, first.times)
+            head = _nearest_knot(head, second.times)
         window = None
         if tail > 0 and head > 0:
             window, overlap = _feasible_window(first, second, tail, head, lim, samples, rtol)

@@ -51,11 +51,15 @@ class JointLimits:
         for name, f in (("velocity", velocity_scaling), ("acceleration", acceleration_scaling)):
             if not (0.0 < f <= 1.0):
                 raise ConfigError(f"{name} scaling must be in (0, 1], got {f}")
+        if velocity_scaling == 1.0 and acceleration_scaling == 1.0:
+            return self
         return JointLimits(self.names, self.velocity * velocity_scaling, self.acceleration * acceleration_scaling,
                            self.deceleration * acceleration_scaling)
 
     def subset(self, names: "tuple[str, ...] | list[str]") -> "JointLimits":
         """The limits of ``names``, in that order."""
+        if tuple(names) == self.names:
+            return self
         index = {n: i for i, n in enumerate(self.names)}
         missing = [n for n in names if n not in index]
         if missing:

@@ -34,30 +34,50 @@ def _as_matrix(name: str, value, n: int, j: int) -> np.ndarray:
     return arr
 
 
-def _roots_in_unit_interval(poly: np.ndarray) -> np.ndarray:
-    """Real roots in (0, 1) of many polynomials (rows of lowest-first coefficients, degree
-    ≤ 3); (M, 3) with NaN where there are fewer roots."""
-    m, deg1 = poly.shape
-    out = np.full((m, 3), np.nan)
-    scale = np.abs(poly).max(axis=1)
+def _quadratic_roots01(c0: np.ndarray, c1: np.ndarray, c2: np.ndarray) -> np.ndarray:
+    """Real roots in (0, 1) of c0 + c1·s + c2·s² (vectorised); (M, 2), NaN where none."""
+    scale = np.maximum(np.maximum(np.abs(c0), np.abs(c1)), np.abs(c2))
     scale[scale == 0] = 1.0
-    p = poly / scale[:, None]
-    lead = np.zeros(m, dtype=int)
-    for d in range(deg1 - 1, 0, -1):
-        lead[(lead == 0) & (np.abs(p[:, d]) > 1e-13)] = d
-    for d in range(1, deg1):
-        rows = np.flatnonzero(lead == d)
-        if rows.size == 0:
-            continue
-        mon = p[rows, :d] / p[rows, d : d + 1]  # monic: s^d + ... ; companion matrix
-        comp = np.zeros((rows.size, d, d))
-        comp[:, 0, :] = -mon[:, ::-1]
-        if d > 1:
-            comp[:, np.arange(1, d), np.arange(d - 1)] = 1.0
-        r = np.linalg.eigvals(comp)
-        ok = (np.abs(r.imag) <= 1e-9) & (r.real > 0.0) & (r.real < 1.0)
-        vals = np.where(ok, r.real, np.nan)
-        out[rows, :d] = vals
+    c0, c1, c2 = c0 / scale, c1 / scale, c2 / scale
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = c1 * c1 - 4.0 * c2 * c0
+        sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        q = -0.5 * (c1 + np.copysign(sq, c1))  # the stable form: roots q/c2 and c0/q
+        quad = np.abs(c2) > 1e-13
+        r1 = np.where(quad, q / c2, np.where(np.abs(c1) > 1e-13, -c0 / c1, np.nan))
+        r2 = np.where(quad, c0 / q, np.nan)
+    out = np.stack([r1, r2], axis=1)
+    out[~((out > 0.0) & (out < 1.0))] = np.nan
+    return out
+
+
+def _cubic_roots01(poly: np.ndarray, iterations: int = 52) -> np.ndarray:
+    """Real roots in (0, 1) of cubics (rows c0..c3, lowest first); (M, 3), NaN where none.
+    The derivative's roots split [0, 1] into monotone pieces; each piece with a sign
+    change holds one root, found by bisection to machine precision."""
+    m = poly.shape[0]
+    crit = _quadratic_roots01(poly[:, 1], 2.0 * poly[:, 2], 3.0 * poly[:, 3])
+    crit = np.sort(np.where(np.isnan(crit), 1.0, crit), axis=1)
+    edges = np.concatenate([np.zeros((m, 1)), crit, np.ones((m, 1))], axis=1)  # (M, 4)
+    f = lambda s: poly[:, :1] + s * (poly[:, 1:2] + s * (poly[:, 2:3] + s * poly[:, 3:4]))  # noqa: E731
+
+    lo, hi = edges[:, [0, 1, 2]], edges[:, [1, 2, 3]]
+    flo, fhi = f(lo), f(hi)
+    has = (np.sign(flo) * np.sign(fhi) < 0) & (hi > lo)
+    out = np.full((m, 3), np.nan)
+    rows, cols = np.nonzero(has)
+    if rows.size == 0:
+        return out
+    c = poly[rows]
+    g = lambda s: c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3]))  # noqa: E731
+    a, b, fa = lo[rows, cols], hi[rows, cols], flo[rows, cols]
+    for _ in range(iterations):  # bisection on the bracketed pieces only
+        mid = 0.5 * (a + b)
+        fm = g(mid)
+        left = np.sign(fm) == np.sign(fa)
+        a, fa = np.where(left, mid, a), np.where(left, fm, fa)
+        b = np.where(left, b, mid)
+    out[rows, cols] = 0.5 * (a + b)
     return out
 
 
@@ -99,6 +119,21 @@ class JointTrajectory:
             object.__setattr__(self, field, _as_matrix(field, getattr(self, field), n, j))
         before = self.accelerations if self.accelerations_before is None else self.accelerations_before
         object.__setattr__(self, "accelerations_before", _as_matrix("accelerations_before", before, n, j))
+
+    @classmethod
+    def _trusted(cls, joint_names: tuple[str, ...], times: np.ndarray, positions: np.ndarray,
+                 velocities: np.ndarray, accelerations: np.ndarray,
+                 accelerations_before: np.ndarray) -> "JointTrajectory":
+        """Construct from arrays this package produced and already knows to be valid
+        (float, right shapes, finite, strictly increasing times), skipping the checks."""
+        obj = object.__new__(cls)
+        for name, value in (("joint_names", joint_names), ("times", times), ("positions", positions),
+                            ("velocities", velocities), ("accelerations", accelerations),
+                            ("accelerations_before", accelerations_before)):
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            object.__setattr__(obj, name, value)
+        return obj
 
     # -- basic facts ------------------------------------------------------------------
     @property
@@ -177,8 +212,8 @@ class JointTrajectory:
         acc_poly = vel_poly[:, 1:] * np.array([1.0, 2.0, 3.0, 4.0])  # d²x/ds²
         jerk_poly = acc_poly[:, 1:] * np.array([1.0, 2.0, 3.0])
         out = []
-        for poly, root_poly, scale_pow in ((vel_poly, acc_poly, 1), (acc_poly, jerk_poly, 2)):
-            cand = _roots_in_unit_interval(root_poly)  # (M, k) with NaN for no root
+        roots = (_cubic_roots01(acc_poly), _quadratic_roots01(jerk_poly[:, 0], jerk_poly[:, 1], jerk_poly[:, 2]))
+        for poly, cand, scale_pow in ((vel_poly, roots[0], 1), (acc_poly, roots[1], 2)):
             s = np.concatenate([np.zeros((m * n_j, 1)), np.ones((m * n_j, 1)), cand], axis=1)
             vals = np.abs(np.polynomial.polynomial.polyval(np.nan_to_num(s).T, poly.T, tensor=False).T)
             vals = np.where(np.isnan(s), -np.inf, vals) / hh[:, None] ** scale_pow
@@ -197,8 +232,14 @@ class JointTrajectory:
         """Largest |acceleration| per joint, either side of every knot (exact)."""
         return self.extrema()[2]
 
-    def limit_violation(self, limits: JointLimits, rtol: float = 1e-9) -> str | None:
-        """A one-line description of the worst limit this trajectory exceeds, or None."""
+    def limit_violation(self, limits: JointLimits, rtol: float = 1e-9, per_interval: int = 16) -> str | None:
+        """A one-line description of the worst limit this trajectory exceeds, or None.
+
+        Velocity and |acceleration| are checked at their exact extremes. Where a joint's
+        deceleration limit differs from its acceleration limit, the acceleration while
+        speeding up (a·v > 0) must stay within the acceleration limit and while slowing
+        down within the deceleration limit; that finer test samples ``per_interval``
+        points inside each interval besides the extremes."""
         lim = limits.subset(self.joint_names)
         vmax, tv, amax, ta = self.extrema()
         for label, value, when, bound, unit in (
@@ -210,6 +251,25 @@ class JointTrajectory:
             if ratio[jj] > 1.0 + rtol:
                 return (f"joint {self.joint_names[jj]} exceeds its {label} limit {bound[jj]:.6g}{unit} "
                         f"at t={when[jj]:.6f} s ({value[jj]:.6g}{unit})")
+        asym = lim.acceleration != lim.deceleration
+        if np.any(asym) and self.times.size > 1:
+            u = np.linspace(0.0, 1.0, per_interval + 1)
+            tt = np.unique(np.concatenate([(self.times[:-1, None] + np.diff(self.times)[:, None] * u).reshape(-1), ta, tv]))
+            for side in ("right", "left"):
+                st = self.sample(tt, side)
+                # At rest, the velocity an instant after (before) tells: from rest any
+                # acceleration speeds up; into rest it slows down.
+                at_rest = np.abs(st.velocities) <= 1e-9 * lim.velocity
+                v = np.where(at_rest, st.accelerations * (1.0 if side == "right" else -1.0), st.velocities)
+                speeding = st.accelerations * v > 0
+                bound = np.where(speeding, lim.acceleration, lim.deceleration)
+                ratio = np.where(asym, np.abs(st.accelerations) / bound, 0.0)
+                ratio[tt <= self.times[0] if side == "left" else tt >= self.times[-1]] = 0.0  # outside
+                k, jj = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+                if ratio[k, jj] > 1.0 + rtol:
+                    what = "acceleration" if speeding[k, jj] else "deceleration"
+                    return (f"joint {self.joint_names[jj]} exceeds its {what} limit {bound[k, jj]:.6g}/s² "
+                            f"at t={tt[k]:.6f} s ({abs(st.accelerations[k, jj]):.6g}/s²)")
         return None
 
     def check_limits(self, limits: JointLimits, rtol: float = 1e-9) -> None:
@@ -231,9 +291,15 @@ class JointTrajectory:
         """The part between ``t_from`` and ``t_to`` (inside the trajectory, t_from < t_to),
         with knots at both ends: the acceleration after ``t_from`` and before ``t_to``."""
         t_from, t_to = max(float(t_from), self.start_time), min(float(t_to), self.end_time)
+        # An end within a nanosecond of a knot is that knot, so its one-sided accelerations
+        # are taken on the intended side of a phase switch.
+        for_knot = lambda t: float(self.times[np.argmin(np.abs(self.times - t))])  # noqa: E731
+        t_from = for_knot(t_from) if abs(for_knot(t_from) - t_from) <= 1e-9 else t_from
+        t_to = for_knot(t_to) if abs(for_knot(t_to) - t_to) <= 1e-9 else t_to
         if not t_from < t_to:
             raise TrajectoryError(f"empty segment [{t_from}, {t_to}] of a trajectory on [{self.start_time}, {self.end_time}]")
-        inside = (self.times > t_from) & (self.times < t_to)
+        tol = 1e-12 * max(1.0, abs(t_from), abs(t_to))  # knots closer than this to an end merge into it
+        inside = (self.times > t_from + tol) & (self.times < t_to - tol)
         a, b = self.sample(t_from, "right"), self.sample(t_to, "left")
         after_a = self.sample(t_from, "left").accelerations  # before t_from (unused, kept continuous)
         return JointTrajectory(
