@@ -115,6 +115,44 @@ def localize(
     console.print(f"{presses} presses, {sim_time:.1f} s simulated")
 
 
+@app.command()
+def reach(
+    out: str = typer.Option("pianohand-out/reach", help="Folder for reach.csv and reach.png."),
+    base: str = typer.Option("C4", help="Lower key of every finger pair."),
+    max_interval: int = typer.Option(24, min=1, max=48, help="Widest interval tried (semitones)."),
+    hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
+) -> None:
+    """Reachability of the hand (thesis §3.8.4): finger-pair spans, chords, crossings."""
+    from pathlib import Path
+
+    try:
+        from pianohand.ik import HandIK
+        from pianohand.ik.reach import reach_table, write_csv, write_heatmap
+        from pianohand.keyboard.notes import note_name, parse_note
+        from pianohand.scene import build_scene
+
+        base_note = parse_note(base)
+        table = reach_table(HandIK(build_scene(hand=hand)), base_note, max_interval)
+        folder = Path(out)
+        write_csv(table, folder / "reach.csv")
+        write_heatmap(table, folder / "reach.png")
+    except PianohandError as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(PianohandError(f"cannot write to {out}: {exc.strerror}; choose another --out folder"))
+    t = Table(title=f"finger pairs from {note_name(base_note)}: widest interval (semitones)")
+    for col in ("fingers", "to a white key", "to a black key"):
+        t.add_column(col, justify="right")
+    for p in table.pairs:
+        t.add_row(f"{p.low}-{p.high}", str(p.widest_white), str(p.widest_black))
+    console.print(t)
+    for f, k in table.crossings.items():
+        console.print(f"finger {f} over the thumb: " + (f"up to {k} semitones below it" if k else "not possible"))
+    for name, (ok, reason) in table.chords.items():
+        console.print(f"{name}: " + ("reachable" if ok else f"not reachable — {reason}"))
+    console.print(f"wrote {folder / 'reach.csv'} and {folder / 'reach.png'}")
+
+
 def run() -> None:  # pragma: no cover - entry point helper
     app()
 

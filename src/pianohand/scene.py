@@ -89,6 +89,7 @@ class MountedHand:
     mount: Mount
     home: tuple[float, float, float]
     fingers: dict[Finger, FingerParts] = field(repr=False)
+    menagerie_root: str | None = None
 
     def finger(self, finger: "Finger | int | str") -> FingerParts:
         return self.fingers[parse_finger(finger)]
@@ -284,6 +285,20 @@ def build_scene(
 
     add_keyboard(spec, kb, pos=tuple(pose.frame_origin(kb)), yaw=pose.yaw)
 
+    _add_mounted_hand(spec, hand, side, mount, mount_home, menagerie_root)
+    with _quiet_attach():
+        model = spec.compile()
+    mounted = MountedHand(
+        side=side, prefix=prefix, model=str(hand).lower(), mount=mount,
+        home=tuple(float(v) for v in mount_home), fingers=finger_table(prefix),
+        menagerie_root=menagerie_root,
+    )
+    return Scene(model, kb, pose, (mounted,), sensing)
+
+
+def _add_mounted_hand(spec: mujoco.MjSpec, hand: str, side: str, mount: Mount,
+                      mount_home: tuple[float, float, float], menagerie_root: str | None) -> None:
+    prefix = prefix_for(side)
     hand_spec = load_hand(hand, side, menagerie_root)
     for body in hand_spec.bodies:
         if body.name:
@@ -291,12 +306,18 @@ def build_scene(
     frame = mount.build(spec, prefix, np.asarray(mount_home, dtype=float))
     with _quiet_attach():
         frame.attach_body(hand_spec.body(f"{prefix}forearm"), "", "")
-        model = spec.compile()
-    mounted = MountedHand(
-        side=side, prefix=prefix, model=str(hand).lower(), mount=mount,
-        home=tuple(float(v) for v in mount_home), fingers=finger_table(prefix),
-    )
-    return Scene(model, kb, pose, (mounted,), sensing)
 
 
-__all__ = ["DEFAULT_TIMESTEP", "KeyboardPose", "MountedHand", "Scene", "build_scene", "FINGERS"]
+def build_hand_model(hand: MountedHand) -> mujoco.MjModel:
+    """The mounted hand alone (no keyboard), with the scene's joint names and world frame:
+    the kinematic model inverse kinematics works on."""
+    spec = mujoco.MjSpec()
+    spec.modelname = f"{hand.prefix}kinematics"
+    spec.compiler.degree = False
+    spec.option.impratio = 10  # as the hand's own spec, so attaching does not conflict
+    _add_mounted_hand(spec, hand.model, hand.side, hand.mount, hand.home, hand.menagerie_root)
+    with _quiet_attach():
+        return spec.compile()
+
+
+__all__ = ["DEFAULT_TIMESTEP", "KeyboardPose", "MountedHand", "Scene", "build_hand_model", "build_scene", "FINGERS"]
