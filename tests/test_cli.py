@@ -30,6 +30,8 @@ def test_info_prints_the_scene():
         (["localize", "--keys", "C3,C#4"], "is black"),
         (["localize", "--keys", "C3"], "at least two different keys"),
         (["localize", "--keys", "C3,H4"], "note"),
+        (["reach", "--base", "H4"], "cannot read note"),
+        (["reach", "--base", "C9"], "not on this keyboard"),
     ],
 )
 def test_bad_input_is_one_line(args, words):
@@ -46,3 +48,14 @@ def test_missing_menagerie_is_one_line(monkeypatch, tmp_path):
     assert r.exit_code == 2
     lines = [line for line in r.output.splitlines() if line.strip()]
     assert len(lines) == 1 and "MENAGERIE_ROOT" in lines[0]
+
+
+def test_reach_writes_csv_and_png(tmp_path):
+    import csv
+
+    r = runner.invoke(app, ["reach", "--out", str(tmp_path), "--max-interval", "2"])
+    assert r.exit_code == 0, r.output
+    rows = list(csv.DictReader(open(tmp_path / "reach.csv")))
+    pairs = [row for row in rows if row["kind"] == "pair"]
+    assert len(pairs) == 10 and all(int(row["widest_white_semitones"]) == 2 for row in pairs)
+    assert (tmp_path / "reach.png").stat().st_size > 10_000

@@ -141,10 +141,10 @@ def reach(
     except OSError as exc:
         _fail(PianohandError(f"cannot write to {out}: {exc.strerror}; choose another --out folder"))
     t = Table(title=f"finger pairs from {note_name(base_note)}: widest interval (semitones)")
-    for col in ("fingers", "to a white key", "to a black key"):
+    for col in ("fingers", "to a white key", "to a black key", "comfortably"):
         t.add_column(col, justify="right")
     for p in table.pairs:
-        t.add_row(f"{p.low}-{p.high}", str(p.widest_white), str(p.widest_black))
+        t.add_row(f"{p.low}-{p.high}", str(p.widest_white), str(p.widest_black), str(p.widest_comfortable))
     console.print(t)
     for f, k in table.crossings.items():
         console.print(f"finger {f} over the thumb: " + (f"up to {k} semitones below it" if k else "not possible"))

@@ -35,6 +35,12 @@ class PairReach:
     widest_white: int  # widest interval (semitones) to a white key both hover over at once
     widest_black: int  # the same to a black key
     reached: tuple[int, ...]  # every interval that worked
+    comfortable: tuple[int, ...] = ()  # intervals with both phalanges within the heading tolerance
+
+    @property
+    def widest_comfortable(self) -> int:
+        """Widest interval (white or black) where both fingers point along their keys."""
+        return max(self.comfortable, default=0)
 
 
 @dataclass(frozen=True)
@@ -46,16 +52,19 @@ class ReachTable:
 
 def pair_reach(ik: HandIK, low: int, high: int, base: int = 60, max_interval: int = 24) -> PairReach:
     """Widest intervals fingers ``low`` (on ``base``) and ``high`` (above it) hover over at once."""
-    reached = []
+    reached, comfortable = [], []
     for k in range(1, max_interval + 1):
         note = base + k
         if note > ik.scene.keyboard.highest:
             break
-        if ik.solve({low: base, high: note}).success:
+        r = ik.solve({low: base, high: note})
+        if r.success:
             reached.append(k)
+            if all(f.heading <= ik.spec.heading_tolerance for f in r.fingers):
+                comfortable.append(k)
     white = max((k for k in reached if not is_black(base + k)), default=0)
     black = max((k for k in reached if is_black(base + k)), default=0)
-    return PairReach(low, high, base, white, black, tuple(reached))
+    return PairReach(low, high, base, white, black, tuple(reached), tuple(comfortable))
 
 
 def crossing_reach(ik: HandIK, finger: int, base: int = 64, max_interval: int = 7) -> int:
@@ -83,14 +92,15 @@ def write_csv(table: ReachTable, path: str | Path) -> None:
     """Rows: kind, fingers, base note, widest white/black interval or success, detail."""
     with atomic_open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["kind", "fingers", "base", "widest_white_semitones", "widest_black_semitones", "success", "detail"])
+        w.writerow(["kind", "fingers", "base", "widest_white_semitones", "widest_black_semitones",
+                    "widest_comfortable_semitones", "success", "detail"])
         for p in table.pairs:
-            w.writerow(["pair", f"{p.low}-{p.high}", note_name(p.base), p.widest_white, p.widest_black, "",
-                        " ".join(map(str, p.reached))])
+            w.writerow(["pair", f"{p.low}-{p.high}", note_name(p.base), p.widest_white, p.widest_black,
+                        p.widest_comfortable, "", "reached: " + " ".join(map(str, p.reached))])
         for f, k in table.crossings.items():
-            w.writerow(["crossing", f"{f} over 1", "", k, "", k > 0, "semitones below the thumb"])
+            w.writerow(["crossing", f"{f} over 1", "", k, "", "", k > 0, "semitones below the thumb"])
         for name, (ok, reason) in table.chords.items():
-            w.writerow(["chord", name, "", "", "", ok, reason])
+            w.writerow(["chord", name, "", "", "", "", ok, reason])
 
 
 def write_heatmap(table: ReachTable, path: str | Path) -> None:
