@@ -27,7 +27,7 @@ def test_every_finger_alone_over_two_octaves_around_middle_c(ik):
             # Over its key, within the heading limit, idle fingers clear of the keys.
             assert res.heading <= 2.5 * ik.spec.heading_tolerance
             assert min(r.clearance.values()) > 0.0
-    assert worst <= 1e-3
+    assert worst <= 1e-7  # metres: far inside the 1 mm success tolerance
 
 
 def test_hover_target_sits_over_the_key_in_the_full_scene(ik, scene):
@@ -41,6 +41,7 @@ def test_hover_target_sits_over_the_key_in_the_full_scene(ik, scene):
     assert np.linalg.norm(tip - r.fingers[0].target) < 1e-6
     # Over the black key's top surface, at the spec's depth and height above its skin.
     assert abs(tip[0] - site[0]) < 1e-6 and key.black
+    assert tip[1] - site[1] == pytest.approx(ik.spec.black_depth, abs=1e-9)
     assert tip[2] - site[2] == pytest.approx(ik.spec.height + ik.hand.finger("ff").tip_radius, abs=1e-9)
 
 
@@ -53,10 +54,8 @@ def test_hover_target_sits_over_the_key_in_the_full_scene(ik, scene):
 def test_chords(ik, chord):
     r = ik.solve(chord)
     assert r.success, r.reason
-    assert max(f.residual for f in r.fingers) <= 1e-3
-    for f in r.fingers:
-        assert f.heading <= 2.5 * ik.spec.heading_tolerance
-    assert min(r.clearance.values()) > 0.0  # idle fingers clear of the keys
+    assert max(f.residual for f in r.fingers) <= 1e-4  # metres
+    assert min(r.clearance.values()) > 0.005  # idle fingers well clear of the keys
 
 
 def test_a_held_finger_stays_while_another_moves(ik):
@@ -99,6 +98,8 @@ def test_unreachable_requests_name_finger_key_and_reason(ik, scene):
         ik.solve({2: 10})
     with pytest.raises(ConfigError, match="unknown finger"):
         ik.solve({"toe": 60})
+    with pytest.raises(ConfigError, match="given twice"):
+        ik.solve({2: 60, "ff": 62})
 
 
 def test_hover_spec_is_validated():
@@ -112,8 +113,8 @@ def test_reach_table_spans_and_chords(ik):
     from pianohand.ik.reach import crossing_reach, pair_reach
 
     thumb_little = pair_reach(ik, 1, 5, 60, max_interval=12)
-    # The thesis' hand reached C4-A4 with thumb and little finger; this one reaches at
-    # least that far.
+    # The thesis' hand reached C3-A3 (9 semitones) with thumb and little finger; this one
+    # reaches at least that far.
     assert thumb_little.widest_white >= 9
     ring_little = pair_reach(ik, 4, 5, 60, max_interval=12)
     assert 0 < ring_little.widest_white < thumb_little.widest_white

@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from pianohand.errors import ConfigError
 from pianohand.keyboard.layout import Keyboard
 from pianohand.keyboard.notes import is_black
 from pianohand.keyboard.localize import LineObservation, PlanarPose, fit_pose, two_key_origin
@@ -50,7 +51,7 @@ def test_two_key_is_well_conditioned_when_keys_and_origin_are_collinear(pose, se
 
 def test_two_key_refuses_one_place():
     m = np.array(KB.key(60).site[:2])
-    with pytest.raises(Exception, match="same place"):
+    with pytest.raises(ConfigError, match="same place"):
         two_key_origin(m, m, m, m + [0.1, 0.0])
 
 
@@ -69,7 +70,7 @@ def test_least_squares_fit_recovers_the_pose_from_key_lines(pose):
 
 def test_fit_needs_both_kinds_of_line():
     obs = [LineObservation((0.0, 0.0), 0, 0.1), LineObservation((0.1, 0.0), 0, 0.2), LineObservation((0.2, 0.0), 0, 0.3)]
-    with pytest.raises(Exception, match="front-edge point"):
+    with pytest.raises(ConfigError, match="front-edge point"):
         fit_pose(obs, PlanarPose(0, 0, 0))
 
 
@@ -81,11 +82,10 @@ def test_hidden_keyboard_is_found_by_pressing_keys():
     # of the edge, and leans a fraction of a millimetre sideways.
     assert 0.006 < cal.edge_offset < 0.009 and abs(cal.lateral_offset) < 0.001
     r = localize_hidden_keyboard(seed=4, finger="ff", calibration=cal)
-    # Seed 4 hides it 5 cm away at a large yaw: a search, not a lucky first press.
-    assert math.hypot(r.true_pose.x, r.true_pose.y) > 0.03
+    # Seed 4 hides it 4.4 cm away at 9.5° yaw: a search, not a lucky first press.
+    assert math.hypot(r.true_pose.x, r.true_pose.y) > 0.03 and abs(r.true_pose.yaw) > math.radians(8)
     assert r.position_error(r.two_key) <= 2e-3 and r.yaw_error(r.two_key) <= math.radians(0.2)
     assert r.position_error(r.n_key) <= 1e-3 and r.yaw_error(r.n_key) <= math.radians(0.1)
     # Without the calibration the front edge is off by the fingertip's radius.
-    assert isinstance(cal, ProbeCalibration)
     naive = localize_hidden_keyboard(seed=4, finger="ff", calibration=ProbeCalibration(0.0))
     assert naive.position_error(naive.n_key) > 5e-3

@@ -10,7 +10,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from pianohand.errors import LimitViolation, TrajectoryError
+from pianohand.errors import ConfigError, LimitViolation, TrajectoryError
 from pianohand.motion import (
     BlendWarning,
     JointLimits,
@@ -238,7 +238,7 @@ def test_ptp_zero_motion_and_still_joints():
     moving = ptp([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], lim)
     tight = JointLimits(names(3), [1.0, 1e-3, 1e-3], [2.0, 1e-3, 1e-3])
     assert ptp([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], tight).duration == moving.duration
-    with pytest.raises(Exception, match="scaling must be in"):
+    with pytest.raises(ConfigError, match="scaling must be in"):
         ptp([0.0] * 3, [1.0] * 3, lim, velocity_scaling=0.0)
 
 
@@ -309,6 +309,38 @@ def test_blend_saves_time_on_a_random_30_joint_20_segment_sequence():
     assert sum(j.overlap > 0 for j in out.junctions) >= 15
 
 
+@settings(max_examples=60, deadline=None)
+@given(sequences(), st.floats(1.0, 3.0))
+def test_blend_respects_a_deceleration_limit_apart_from_the_acceleration_limit(seq, ratio):
+    pts, lim, scaling, radius = seq
+    lim = JointLimits(lim.names, lim.velocity, lim.acceleration, lim.acceleration * ratio)
+    motions = [ptp(pts[i], pts[i + 1], lim, scaling, scaling) for i in range(len(pts) - 1)]
+    assume(all(m.duration > 0 for m in motions))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", BlendWarning)
+        out = blend(motions, radius, lim)
+    fv, fa = float_floor(out.trajectory)
+    assert out.trajectory.limit_violation(lim, rtol=RTOL + fa / lim.acceleration.min()) is None
+
+
+def test_blend_finds_large_overlaps_when_small_ones_fail():
+    # One joint going on in the same direction at full speed: only overlaps of about 80-96 %
+    # of the window keep within the limits.
+    lim = JointLimits.uniform(names(1), 1.0, 1.0)
+    out = blend([ptp([0.0], [1.0], lim), ptp([1.0], [2.0], lim)], 0.5, lim)
+    assert out.saved > 0.7
+    out.trajectory.check_limits(lim, rtol=1e-9)
+
+
+def test_zero_length_parts_concatenate():
+    lim = JointLimits.uniform(names(1), 1.0, 1.0)
+    a, still, b = ptp([0.0], [1.0], lim), ptp([1.0], [1.0], lim), ptp([1.0], [0.0], lim)
+    both = JointTrajectory.concatenate([a, still, b])
+    assert both.duration == pytest.approx(a.duration + b.duration)
+    with pytest.raises(ConfigError, match="radii"):
+        blend([a, b], [0.1, 0.2, 0.3], lim)
+
+
 def test_blend_radius_too_large_is_clamped_with_a_warning():
     lim = JointLimits.uniform(names(2), 1.0, 1.0)
     a = ptp([0.0, 0.0], [0.2, 0.1], lim, 0.5, 0.5)
@@ -319,7 +351,7 @@ def test_blend_radius_too_large_is_clamped_with_a_warning():
     out.trajectory.check_limits(lim)
 
 
-def test_blend_at_full_speed_falls_back_to_stop_and_go_rather_than_exceed_limits():
+def test_a_reversing_joint_at_full_speed_is_joined_stop_and_go_rather_than_exceed_limits():
     # A joint at its acceleration limit that reverses at the junction cannot be blended:
     # mixing the two motions would need up to 4.75x its acceleration.
     lim = JointLimits.uniform(names(1), 1.0, 1.0)
@@ -355,9 +387,11 @@ def test_scaling_to_a_duration_is_exact_and_keeps_the_path(problem, target):
 def test_thesis_whole_note_scaling_eq_3_5_and_3_6():
     lim = JointLimits.uniform(names(1), 1.0, 2.0)
     segs = [ptp([0.0], [0.5], lim), ptp([0.5], [0.0], lim), ptp([0.0], [1.0], lim)]
+    # v = 1, a = 2: half a radian takes 1.0 s (ramps just meet), one radian 1.5 s.
+    assert [s.duration for s in segs] == pytest.approx([1.0, 1.0, 1.5], abs=1e-12)
     divisors = [4, 4, 2]  # quarter, quarter, half
     whole = whole_note_length([s.duration for s in segs], divisors)
-    assert whole == max(s.duration * d for s, d in zip(segs, divisors))
+    assert whole == pytest.approx(4.0, abs=1e-12)  # the quarters need a 4 s whole note, the half only 3 s
     _, factors = scale_factors([s.duration for s in segs], divisors)
     assert np.all(factors <= 1 + 1e-12) and np.isclose(factors.max(), 1.0)
     whole2, scaled = scale_to_notes(segs, divisors)
@@ -376,9 +410,9 @@ def test_fit_to_onsets_slows_the_score_just_enough():
     assert fit.segments[1].start_time == pytest.approx(fit.onsets[1]) and fit.segments[1].end_time == pytest.approx(fit.onsets[2])
     easy = fit_to_onsets(segs, [0.0, 10.0, 20.0])
     assert easy.slowdown == 1.0
-    with pytest.raises(Exception, match="too fast"):
+    with pytest.raises(ConfigError, match="too fast"):
         fit_to_onsets(segs, onsets, allow_slowdown=False)
-    with pytest.raises(Exception, match="strictly increasing"):
+    with pytest.raises(ConfigError, match="strictly increasing"):
         fit_to_onsets(segs, [0.0, 1.0, 1.0])
 
 

@@ -67,7 +67,7 @@ def pair_reach(ik: HandIK, low: int, high: int, base: int = 60, max_interval: in
     return PairReach(low, high, base, white, black, tuple(reached), tuple(comfortable))
 
 
-def crossing_reach(ik: HandIK, finger: int, base: int = 64, max_interval: int = 7) -> int:
+def crossing_reach(ik: HandIK, finger: int, base: int = 64, max_interval: int = 12) -> int:
     """Widest interval (semitones) ``finger`` hovers *below* the thumb on ``base`` — a
     finger-over-thumb crossing for a right hand; 0 when no crossing works."""
     widest = 0
@@ -80,7 +80,8 @@ def crossing_reach(ik: HandIK, finger: int, base: int = 64, max_interval: int = 
 def reach_table(ik: HandIK, base: int = 60, max_interval: int = 24) -> ReachTable:
     pairs = tuple(pair_reach(ik, a.number, b.number, base, max_interval)
                   for i, a in enumerate(FINGERS) for b in FINGERS[i + 1:])
-    crossings = {f.number: crossing_reach(ik, f.number, base + 4) for f in FINGERS if not f.is_thumb}
+    crossings = {f.number: crossing_reach(ik, f.number, base + 4, min(max_interval, 12)) for f in FINGERS
+                 if not f.is_thumb}
     chords = {}
     for name, spec in CHORDS:
         r = ik.solve({f: parse_note(n) for f, n in spec.items()})
@@ -104,7 +105,8 @@ def write_csv(table: ReachTable, path: str | Path) -> None:
 
 
 def write_heatmap(table: ReachTable, path: str | Path) -> None:
-    """A 5 x 5 heatmap of the widest white-key interval per finger pair."""
+    """A 5 x 5 heatmap of the widest interval per finger pair: to a white key above the
+    diagonal, to a black key below it."""
     import os
     import tempfile
 
@@ -125,7 +127,9 @@ def write_heatmap(table: ReachTable, path: str | Path) -> None:
                 ax.text(j, i, f"{int(grid[i, j])}", ha="center", va="center", color="w")
     ax.set_xticks(range(5), [f"{f.number} {f.code}" for f in FINGERS])
     ax.set_yticks(range(5), [f"{f.number} {f.code}" for f in FINGERS])
-    ax.set_title("widest interval (semitones) from C4:\nupper triangle to a white key, lower to a black key", fontsize=9)
+    base = note_name(table.pairs[0].base) if table.pairs else "?"
+    ax.set_title(f"widest interval (semitones) from {base}:\nupper triangle to a white key, lower to a black key",
+                 fontsize=9)
     fig.colorbar(im, ax=ax)
     fig.tight_layout()
     target = Path(path)

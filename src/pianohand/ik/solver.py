@@ -142,11 +142,12 @@ class HandIK:
             data.qpos[self.scene.qpos_adr(name)] = q[self.model.jnt_qposadr[self.model.joint(name).id]]
 
     def clearance(self, q: np.ndarray, idle: list[Finger]) -> dict[str, float]:
-        """Lowest point of each idle finger's collision geoms above the white-key tops (m)."""
+        """Lowest point of each idle finger's collision geoms above the black-key tops (m),
+        the highest surface of the keyboard."""
         d = self.configuration.data
         self.configuration.update(q)
         out = {}
-        top = self.scene.keyboard_pose.z
+        top = self.scene.keyboard_pose.z + self.scene.keyboard.dims.black_rise
         m = self.model
         for f in idle:
             low = np.inf
@@ -179,11 +180,15 @@ class HandIK:
     # ------------------------------------------------------------------ solve
     def solve(self, targets: dict, holds: dict | None = None, previous: np.ndarray | None = None,
               minimal_motion: bool = True, height: float | None = None, max_iterations: int = 120,
-              tolerance: float = TOLERANCE) -> IKResult:
+              tolerance: float = TOLERANCE, styles: dict | None = None) -> IKResult:
         """Place each finger of ``targets`` ({finger: note}) over its key; ``holds``
         ({finger: world point}) keeps fingertips where they are. Starts from ``previous``
-        (or the rest posture) and, with ``minimal_motion``, stays close to it."""
+        (or the rest posture) and, with ``minimal_motion``, stays close to it. ``styles``
+        ({finger: posture name}) overrides the default posture of a target finger
+        (angled over white keys, extended over black)."""
         goals = {parse_finger(f): self.scene.keyboard.key(n).note for f, n in targets.items()}
+        if len(goals) != len(targets):
+            raise ConfigError("a finger is given twice (e.g. as 2 and as ff): give each finger one key")
         held = {parse_finger(f): np.asarray(p, dtype=float) for f, p in (holds or {}).items()}
         if not goals and not held:
             raise ConfigError("nothing to solve: give at least one finger and key")
@@ -206,7 +211,8 @@ class HandIK:
             self._hold[f].set_target(p)
             tasks.append(self._hold[f])
         # Posture: angled fingers over white keys, extended over black; idle fingers lifted.
-        styles = {f: ("extended" if is_black(n) else "angled") for f, n in goals.items()}
+        chosen = {parse_finger(f): name for f, name in (styles or {}).items()}
+        styles = {f: chosen.get(f, "extended" if is_black(n) else "angled") for f, n in goals.items()}
         idle = [f for f in self.hand.fingers if f not in goals and f not in held]
         styles.update({f: "raised" for f in idle})
         posture_target = self.posture_q("hover", styles)
@@ -234,7 +240,7 @@ class HandIK:
         conf = self.configuration
         conf.update(q)
         # Phase 1: every task at its weight. Phase 2: the preferences (heading, posture,
-        # minimal motion) at 1 % — a near-lexicographic priority, so fingertips land on
+        # minimal motion) at REFINE_SCALE — a near-lexicographic priority, so fingertips land on
         # their targets from the preferred configuration instead of trading millimetres
         # for degrees.
         soft = [t for t in tasks if t not in (self._coupling, self._lifted) and not isinstance(t, PositionTask)]
@@ -251,10 +257,9 @@ class HandIK:
                         t.cost = c * REFINE_SCALE
                 for _ in range(budget):
                     it += 1
-                    try:
-                        v = mink.solve_ik(conf, tasks, 1.0, "daqp", damping=1e-6, limits=self.limits)
-                    except mink.NoSolutionFound:  # ill-conditioned step: damp it harder
-                        v = mink.solve_ik(conf, tasks, 1.0, "daqp", damping=1e-2, limits=self.limits)
+                    v = self._step(conf, tasks)
+                    if v is None:  # no QP step at all: report where the iteration got to
+                        break
                     conf.integrate_inplace(v, 1.0)
                     step = float(np.max(np.abs(v)))
                     if step < 1e-6 or (phase == 0 and step < 1e-3) or (
@@ -265,6 +270,14 @@ class HandIK:
                 t.cost = c
         q = conf.q.copy()
         return self._result(q, key_targets, held, idle, it, tolerance)
+
+    def _step(self, conf: mink.Configuration, tasks: list) -> np.ndarray | None:
+        for damping in (1e-6, 1e-2, 1.0):  # an ill-conditioned step: damp it harder
+            try:
+                return mink.solve_ik(conf, tasks, 1.0, "daqp", damping=damping, limits=self.limits)
+            except mink.NoSolutionFound:
+                continue
+        return None
 
     def _worst(self, conf: mink.Configuration, key_targets: dict, held: dict) -> float:
         worst = 0.0
@@ -314,7 +327,7 @@ class HandIK:
                           f"by {depth * 1e3:.1f} mm{crossing}")
             elif low:
                 code, v = min(low.items(), key=lambda kv: kv[1])
-                reason = f"idle finger {code} reaches {-v * 1e3:.1f} mm below the key tops: it would touch other keys"
+                reason = f"idle finger {code} reaches {-v * 1e3:.1f} mm below the black-key tops: it could touch other keys"
         return IKResult(q, self.joint_names, tuple(out), not reason, reason, iterations, clear)
 
     def _explain(self, r: FingerResult, key_targets: dict, q: np.ndarray) -> str:
@@ -323,12 +336,20 @@ class HandIK:
         head = f"{what} cannot reach {where} ({r.residual * 1e3:.1f} mm off)"
         others = [f"{f.number} on {note_name(kt.note)}" for f, kt in key_targets.items() if f != r.finger]
         with_others = f" with finger {', '.join(others)}" if others else ""
-        mount = q[self._mount]
-        lo, hi = self._lo[self._mount], self._hi[self._mount]
-        at_limit = [self.joint_names[int(np.flatnonzero(self.model.jnt_dofadr == d)[0])] for d, v, a, b in
-                    zip(self._mount, mount, lo, hi) if v <= a + 1e-4 or v >= b - 1e-4]
-        if at_limit:
-            return f"{head}: out of mount range ({', '.join(at_limit)} at its limit)"
+        if others:
+            # A chord fails for one of its fingers alone only when that finger's key is out
+            # of the mount's range; otherwise the fingers fail together.
+            for f, kt in key_targets.items():
+                alone = self.solve({f: kt.note})
+                if not alone.success and "out of mount range" in alone.reason:
+                    return alone.reason
+        else:
+            mount = q[self._mount]
+            lo, hi = self._lo[self._mount], self._hi[self._mount]
+            at_limit = [self.joint_names[int(np.flatnonzero(self.model.jnt_dofadr == d)[0])] for d, v, a, b in
+                        zip(self._mount, mount, lo, hi) if v <= a + 1e-4 or v >= b - 1e-4]
+            if at_limit:
+                return f"{head}: out of mount range ({', '.join(at_limit)} at its limit)"
         thumb = next((f for f in key_targets if f.is_thumb), None)
         if thumb is not None:
             crossing = [f for f, kt in key_targets.items() if not f.is_thumb and

@@ -48,8 +48,9 @@ class HeadingTask(Task):
 
 
 class CouplingTask(Task):
-    """Keep linear combinations of joints at zero: rows of ``coefficients`` over dofs,
-    e.g. J1 − J2 = 0 for the Shadow Hand's coupled finger joints."""
+    """Keep linear combinations of joint positions at zero: rows of ``coefficients`` over
+    qpos, e.g. J1 − J2 = 0 for the Shadow Hand's coupled finger joints. Needs a model of
+    hinge and slide joints only (qpos and dofs then coincide)."""
 
     def __init__(self, coefficients: np.ndarray, cost: float = 1.0):
         self.matrix = np.asarray(coefficients, dtype=float)

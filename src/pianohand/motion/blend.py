@@ -13,8 +13,9 @@ used by the previous blend, or more than half of a motion that is blended at bot
 :class:`BlendWarning`.
 
 Limits: a candidate blend is checked against the joint limits; if it would exceed them,
-the window is retimed — the overlap is shortened (the two motions mixed over a longer
-window) — until it does not; a junction no overlap can make feasible is joined stop-and-go.
+the window is retimed — other overlaps are tried (a grid from the largest down, then
+bisection next to the best feasible one) — and a junction no overlap makes feasible is
+joined stop-and-go.
 The result never exceeds the limits the motions themselves respect.
 """
 
@@ -35,8 +36,10 @@ from pianohand.motion.trajectory import JointTrajectory
 SNAP = 1e-6
 #: Smallest overlap tried, as a fraction of the largest, before joining stop-and-go.
 MIN_OVERLAP_FRACTION = 0.02
-#: Bisection steps on the overlap (the result is within 2⁻⁸ of the largest feasible one).
-OVERLAP_BISECTIONS = 8
+#: Overlaps scanned (from the largest down to MIN_OVERLAP_FRACTION of it), then bisection
+#: steps between the best feasible one and its infeasible neighbour.
+OVERLAP_GRID = 12
+OVERLAP_BISECTIONS = 6
 
 
 class BlendWarning(UserWarning):
@@ -191,12 +194,17 @@ def _feasible_window(first: JointTrajectory, second: JointTrajectory, tail: floa
         return w if w.limit_violation(limits, rtol) is None else None
 
     coarse = max(16, samples // 4)
-    if feasible(largest, coarse) is not None:
-        lo, hi = largest, largest
-    elif feasible(MIN_OVERLAP_FRACTION * largest, coarse) is None:
+    # Feasibility is not monotone in the overlap (joints that keep their direction blend
+    # best with large overlaps, reversing ones with small), so scan a grid first and then
+    # bisect between the largest feasible overlap and the next larger one.
+    grid = np.linspace(1.0, MIN_OVERLAP_FRACTION, OVERLAP_GRID) * largest
+    ok = [feasible(o, coarse) is not None for o in grid]
+    if not any(ok):
         return None, 0.0
-    else:
-        lo, hi = MIN_OVERLAP_FRACTION * largest, largest
+    k = ok.index(True)
+    lo = hi = grid[k]
+    if k > 0:
+        hi = grid[k - 1]
         for _ in range(OVERLAP_BISECTIONS):
             mid = 0.5 * (lo + hi)
             if feasible(mid, coarse) is not None:
@@ -204,7 +212,7 @@ def _feasible_window(first: JointTrajectory, second: JointTrajectory, tail: floa
             else:
                 hi = mid
     # Confirm on the fine window; step down if the finer sampling finds an excess.
-    for overlap in (lo, 0.9 * lo, 0.5 * lo, MIN_OVERLAP_FRACTION * largest):
+    for overlap in (lo, 0.95 * lo, 0.9 * lo):
         w = feasible(overlap, samples)
         if w is not None:
             return w, overlap
@@ -222,9 +230,9 @@ def blend(motions: Sequence[JointTrajectory], radius: "float | Sequence[float]",
     names = parts[0].joint_names
     lim = limits.subset(names)
     n_j = len(parts) - 1
-    radii = np.broadcast_to(np.asarray(radius, dtype=float), (n_j,)) if n_j else np.zeros(0)
     if np.ndim(radius) and np.size(radius) != n_j:
         raise ConfigError(f"{n_j} junctions need {n_j} radii, got {np.size(radius)}")
+    radii = np.broadcast_to(np.asarray(radius, dtype=float), (n_j,)) if n_j else np.zeros(0)
     if np.any(radii < 0) or not np.all(np.isfinite(radii)):
         raise ConfigError("blend radius must be a finite number ≥ 0")
     wts = np.ones(len(names)) if weights is None else np.asarray(weights, dtype=float)

@@ -80,7 +80,7 @@ class TempoFit:
     """Segments fitted to a score's onsets, played ``slowdown`` times slower than written."""
 
     slowdown: float  # ≥ 1; 1 means the written tempo is feasible
-    bottleneck: int  # index of the segment that set the slowdown
+    bottleneck: int  # index of the segment that needs most of its written time (sets any slowdown)
     segments: tuple[JointTrajectory, ...]  # scaled, each starting at its (slowed) onset
     onsets: np.ndarray  # slowed onset times
 

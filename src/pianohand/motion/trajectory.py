@@ -347,6 +347,8 @@ class JointTrajectory:
                 jj = int(np.argmax(np.maximum(gap_p, gap_v)))
                 raise TrajectoryError(f"part {i} does not start where part {i - 1} ends (joint {first.joint_names[jj]} "
                                       f"jumps by {gap_p[jj]:.3g} in position, {gap_v[jj]:.3g} in velocity)")
+            if part.times.size == 1:  # a zero-length part: it continues, and adds nothing
+                continue
             shifted = part.starting_at(end)
             # Merge the junction knot: keep the earlier part's "before", take the new "after".
             acc[-1] = np.vstack([acc[-1][:-1], shifted.accelerations[:1]])

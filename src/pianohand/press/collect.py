@@ -1,0 +1,254 @@
+"""Simulated press data (thesis §3.7.1): random single-waypoint presses and what they sounded.
+
+Each attempt starts from the finger's IK hover pose over its key (fingers extended, the
+thumb angled), at rest, with every servo holding. One waypoint is sent to the press joints — J3 and J2 for a finger (J1
+follows J2 through the coupling, so the J0 tendon target is 2·J2), J4 for the thumb —
+to be reached ``time_from_start`` seconds later. As a joint-trajectory controller with a
+single waypoint does, the reference goes from the current position at rest to the
+waypoint at rest along a quintic (α(s) = 6s⁵ − 15s⁴ + 10s³, thesis eq. 3.4); the servos
+then hold it. Recorded: the MIDI velocity of the target key (0 when it did not sound)
+and ``duration_to_signal``, the time from the command to its note-on.
+
+Attempt ``i`` of a collection with seed ``S`` draws its parameters from
+``numpy.random.default_rng([S, i])``, so a resumed or parallel collection gives the same
+rows as one run straight through.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Iterator, Sequence
+
+import mujoco
+import numpy as np
+
+from pianohand import __version__
+from pianohand.errors import ConfigError
+from pianohand.hand.fingers import Finger, parse_finger
+from pianohand.motion.quintic import smoothstep5
+from pianohand.scene import Scene, build_scene
+from pianohand.sim import Simulator
+
+COLUMNS = ("attempt", "finger", "key", "j2", "j3", "j4", "time_from_start", "velocity", "duration_to_signal", "others")
+HOLD_AFTER = 0.15  # s simulated after the waypoint is reached, for a late note-on
+CONTROL_DT = 0.002
+
+
+@dataclass(frozen=True)
+class CollectSettings:
+    """What a collection varies and how (angles in radians, times in seconds)."""
+
+    fingers: tuple[str, ...] = ("th", "ff", "mf", "rf", "lf")
+    keys: tuple[int, ...] = (60, 62, 64, 65, 67)
+    j2_range: tuple[float, float] = (0.0, math.pi / 2)
+    j3_range: tuple[float, float] = (0.0, math.pi / 2)
+    j4_range: tuple[float, float] = (0.0, 1.22173)  # the thumb's THJ4 range
+    time_range: tuple[float, float] = (0.2, 1.75)
+    seed: int = 0
+    hand: str = "builtin"
+    keyboard: str = "full"
+    # Where the fingertip hovers: far enough back along the key that a flexing finger,
+    # whose tip sweeps toward the player, presses the key before it slides off its front.
+    white_depth: float = 0.05
+    black_depth: float = 0.06
+    height: float = 0.015
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fingers", tuple(parse_finger(f).code for f in self.fingers))
+        if not self.fingers or not self.keys:
+            raise ConfigError("a collection needs at least one finger and one key")
+        for name in ("j2_range", "j3_range", "j4_range", "time_range"):
+            lo, hi = getattr(self, name)
+            if not (lo <= hi) or not (math.isfinite(lo) and math.isfinite(hi)):
+                raise ConfigError(f"{name} must be (low, high) with low ≤ high, got {(lo, hi)}")
+        if self.time_range[0] <= 0:
+            raise ConfigError("time_from_start must be positive")
+
+    def header(self) -> dict[str, str]:
+        d = {k: (",".join(map(str, v)) if isinstance(v, tuple) else str(v)) for k, v in asdict(self).items()}
+        d["pianohand"] = __version__
+        return d
+
+
+@dataclass(frozen=True)
+class PressAttempt:
+    attempt: int
+    finger: str
+    key: int
+    j2: float
+    j3: float
+    j4: float
+    time_from_start: float
+    velocity: int = 0
+    duration_to_signal: float = float("nan")
+    others: int = 0  # other keys that sounded
+
+    def row(self) -> list:
+        return [self.attempt, self.finger, self.key, f"{self.j2:.6f}", f"{self.j3:.6f}", f"{self.j4:.6f}",
+                f"{self.time_from_start:.6f}", self.velocity,
+                "" if math.isnan(self.duration_to_signal) else f"{self.duration_to_signal:.6f}", self.others]
+
+
+def draw(settings: CollectSettings, attempt: int) -> PressAttempt:
+    """The parameters of attempt ``attempt`` (seeded by (seed, attempt))."""
+    rng = np.random.default_rng([settings.seed, attempt])
+    finger = settings.fingers[int(rng.integers(len(settings.fingers)))]
+    key = int(settings.keys[int(rng.integers(len(settings.keys)))])
+    j2, j3, j4, t = (float(rng.uniform(*r)) for r in (settings.j2_range, settings.j3_range, settings.j4_range,
+                                                       settings.time_range))
+    if parse_finger(finger).is_thumb:
+        j2 = j3 = 0.0
+    else:
+        j4 = 0.0
+    return PressAttempt(attempt, finger, key, j2, j3, j4, t)
+
+
+@dataclass
+class Presser:
+    """Runs press attempts in one scene, from cached hover states."""
+
+    scene: Scene
+    settings: "CollectSettings" = field(default_factory=lambda: CollectSettings())
+    _states: dict = field(default_factory=dict, init=False)
+
+    def __post_init__(self) -> None:
+        from pianohand.ik import HandIK, HoverSpec
+
+        self.ik = HandIK(self.scene, HoverSpec(height=self.settings.height, white_depth=self.settings.white_depth,
+                                               black_depth=self.settings.black_depth))
+        self._state_size = mujoco.mj_stateSize(self.scene.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        self.data = mujoco.MjData(self.scene.model)
+
+    def hover_state(self, finger: Finger, key: int) -> tuple[np.ndarray, np.ndarray]:
+        """Physics state and holding controls with ``finger`` hovering over ``key`` at rest."""
+        if (finger, key) not in self._states:
+            # Fingers hover extended, as the thesis collected its presses; the thumb angled.
+            r = self.ik.solve({finger: key}, styles={finger: "angled" if finger.is_thumb else "extended"})
+            if not r.success:
+                raise ConfigError(f"cannot hover finger {finger.number} over {key}: {r.reason}")
+            d = self.scene.make_data()
+            self.ik.to_scene_qpos(r.q, d)
+            mujoco.mj_forward(self.scene.model, d)
+            ctrl = self.scene.hold_ctrl(d)
+            d.ctrl[:] = ctrl
+            # Let the servos take the load before the first press.
+            sim = Simulator(self.scene, d)
+            sim.track(np.array([0.0, 0.3]), np.tile(ctrl, (2, 1)))
+            d.time = 0.0
+            state = np.empty(self._state_size)
+            mujoco.mj_getState(self.scene.model, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            self._states[(finger, key)] = (state, self.scene.hold_ctrl(d))
+        return self._states[(finger, key)]
+
+    def press(self, attempt: PressAttempt) -> PressAttempt:
+        """Simulate one attempt; the attempt with its velocity, delay and stray notes filled in."""
+        scene, m, d = self.scene, self.scene.model, self.data
+        finger = parse_finger(attempt.finger)
+        state, ctrl0 = self.hover_state(finger, attempt.key)
+        mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        d.ctrl[:] = ctrl0
+        mujoco.mj_forward(m, d)
+        parts = scene.hand.finger(finger)
+        acts = [scene.actuator_id(a) for a in parts.press_actuators]
+        goal = [attempt.j4] if finger.is_thumb else [attempt.j3, 2.0 * attempt.j2]
+        T = attempt.time_from_start
+        times = np.arange(0.0, T + CONTROL_DT / 2, CONTROL_DT)
+        if times[-1] < T:
+            times = np.append(times, T)
+        ctrl = np.tile(ctrl0, (times.size, 1))
+        s = smoothstep5(times / T)
+        for a, g in zip(acts, goal):
+            ctrl[:, a] = ctrl0[a] + s * (g - ctrl0[a])
+        sim = Simulator(scene, d)
+        rec = sim.track(times, ctrl, duration=T + HOLD_AFTER)
+        ons = rec.note_ons()
+        target = [e for e in ons if e.note == attempt.key]
+        others = len({e.note for e in ons if e.note != attempt.key})
+        if not target:
+            return PressAttempt(**{**asdict(attempt), "velocity": 0, "duration_to_signal": float("nan"), "others": others})
+        first = target[0]
+        return PressAttempt(**{**asdict(attempt), "velocity": int(first.velocity),
+                                "duration_to_signal": float(first.time - rec.info["start"]), "others": others})
+
+
+def _worker(args: tuple) -> list[list]:
+    settings, indices = args
+    presser = Presser(build_scene(keyboard=settings.keyboard, hand=settings.hand), settings)
+    return [presser.press(draw(settings, i)).row() for i in indices]
+
+
+def read_header(path: str | Path) -> dict[str, str]:
+    """The ``# key: value`` settings lines at the top of a collection file."""
+    out = {}
+    with open(path, newline="") as fh:
+        for line in fh:
+            if not line.startswith("#"):
+                break
+            k, _, v = line[1:].partition(":")
+            out[k.strip()] = v.strip()
+    return out
+
+
+def existing_attempts(path: str | Path) -> set[int]:
+    with open(path, newline="") as fh:
+        rows = csv.reader(line for line in fh if not line.startswith("#"))
+        header = next(rows, None)
+        if header is None or tuple(header) != COLUMNS:
+            raise ConfigError(f"{path} is not a pianohand collection (expected columns {', '.join(COLUMNS)})")
+        return {int(r[0]) for r in rows if r}
+
+
+def collect(path: str | Path, settings: CollectSettings, count: int, workers: int = 1, resume: bool = False,
+            chunk: int = 32) -> Iterator[int]:
+    """Append ``count`` attempts to the CSV at ``path``, yielding after each written row
+    (for a progress bar). Rows are flushed as they are made, so an interruption loses at
+    most the attempts in flight; ``resume`` continues a file made with the same settings."""
+    path = Path(path)
+    if count < 1:
+        raise ConfigError(f"count must be ≥ 1, got {count}")
+    if workers < 1:
+        raise ConfigError(f"workers must be ≥ 1, got {workers}")
+    done: set[int] = set()
+    if path.exists() and path.stat().st_size > 0:
+        if not resume:
+            raise ConfigError(f"{path} exists: pass --resume to continue it, or choose another file")
+        theirs = read_header(path)
+        mine = settings.header()
+        differ = [k for k in mine if k != "pianohand" and theirs.get(k) != mine[k]]
+        if differ:
+            raise ConfigError(f"{path} was collected with other settings ({differ[0]}: {theirs.get(differ[0])!r} "
+                              f"vs {mine[differ[0]]!r}): resume with the same settings")
+        done = existing_attempts(path)
+    else:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", newline="") as fh:
+            for k, v in settings.header().items():
+                fh.write(f"# {k}: {v}\n")
+            csv.writer(fh).writerow(COLUMNS)
+    todo = [i for i in range(count) if i not in done]
+    with open(path, "a", newline="") as fh:
+        writer = csv.writer(fh)
+
+        def emit(rows: Sequence[list]) -> Iterator[int]:
+            for row in rows:
+                writer.writerow(row)
+                fh.flush()
+                yield 1
+
+        if workers == 1 or len(todo) < 2 * chunk:
+            presser = Presser(build_scene(keyboard=settings.keyboard, hand=settings.hand), settings)
+            for i in todo:
+                yield from emit([presser.press(draw(settings, i)).row()])
+        else:
+            import multiprocessing as mp
+
+            batches = [(settings, todo[k:k + chunk]) for k in range(0, len(todo), chunk)]
+            ctx = mp.get_context("spawn")
+            with ctx.Pool(workers) as pool:
+                for rows in pool.imap(_worker, batches):
+                    yield from emit(rows)
+            os.sync() if hasattr(os, "sync") else None
