@@ -153,6 +153,93 @@ def reach(
     console.print(f"wrote {folder / 'reach.csv'} and {folder / 'reach.png'}")
 
 
+@app.command()
+def collect(
+    out: str = typer.Argument(..., help="CSV file to write (appended as it goes)."),
+    count: int = typer.Option(1000, min=1, help="Number of press attempts in the file when done."),
+    fingers: str = typer.Option("th,ff,mf,rf,lf", help="Fingers, comma-separated (1-5 or th..lf)."),
+    keys: str = typer.Option("C4,D4,E4,F4,G4", help="Keys, comma-separated."),
+    seed: int = typer.Option(0, help="Seed: attempt i draws from (seed, i)."),
+    workers: int = typer.Option(1, min=1, help="Processes."),
+    resume: bool = typer.Option(False, "--resume", help="Continue an existing file made with the same settings."),
+    keyboard: str = typer.Option("53-72", help="Keyboard range to simulate (the keys are the same on every preset)."),
+    hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
+) -> None:
+    """Collect random single-waypoint presses and what they sounded (thesis §3.7.1)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    try:
+        from pianohand.keyboard.notes import parse_note
+        from pianohand.press.collect import CollectSettings, collect as run_collect, existing_attempts
+
+        settings = CollectSettings(
+            fingers=tuple(f.strip() for f in fingers.split(",") if f.strip()),
+            keys=tuple(parse_note(k) for k in keys.split(",") if k.strip()),
+            seed=seed, hand=hand, keyboard=keyboard,
+        )
+        from pianohand.keyboard.layout import Keyboard
+
+        kb = Keyboard.parse(keyboard)
+        for k in settings.keys:
+            kb.key(k)
+        from pathlib import Path
+
+        done = len(existing_attempts(out)) if resume and Path(out).is_file() and Path(out).stat().st_size else 0
+        with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                      TimeRemainingColumn(), console=err_console) as bar:
+            task = bar.add_task("pressing", total=count, completed=min(done, count))
+            for _ in run_collect(out, settings, count, workers=workers, resume=resume):
+                bar.advance(task)
+    except PianohandError as exc:
+        _fail(exc)
+    except KeyboardInterrupt:
+        _fail(PianohandError(f"interrupted: {out} keeps every finished press; continue with --resume"))
+    console.print(f"{out}: {count} attempts")
+
+
+@app.command("train-mdn")
+def train_mdn(
+    data: str = typer.Argument(..., help="Collection CSV from `pianohand collect`."),
+    out: str = typer.Option(..., "--out", help="Model file to write."),
+    components: int = typer.Option(5, min=1, help="Gaussian components of each MDN."),
+    hidden: int = typer.Option(64, min=1, help="Hidden width of each MDN."),
+    epochs: int = typer.Option(400, min=1, help="Most epochs (early stopping usually ends sooner)."),
+    seed: int = typer.Option(0, help="Seed of the split, initialisation and batches."),
+    hand: str = typer.Option("builtin", help="Hand the data must come from: builtin or menagerie."),
+) -> None:
+    """Train the press models (an MDN and a duration regressor per finger) from collected data."""
+    import time
+
+    try:
+        from pianohand.press.data import load_press_data
+        from pianohand.press.model import TrainSettings, save, train
+
+        t0 = time.perf_counter()
+        pressed = load_press_data(data)
+        if pressed.header.get("hand", "builtin") != hand:
+            raise PianohandError(f"{data} was collected with the {pressed.header.get('hand')!r} hand, not {hand!r}: "
+                                 "collect data with this hand or pass --hand")
+        contents, metrics = train(pressed, TrainSettings(components=components, hidden=hidden, epochs=epochs,
+                                                         seed=seed))
+        save(contents, out)
+    except PianohandError as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(PianohandError(f"cannot write {out}: {exc.strerror}"))
+    table = Table(title=f"press models ({time.perf_counter() - t0:.1f} s)")
+    for col in ("finger", "rows", "sounded", "velocity range", "val NLL", "velocity MAE*", "duration median (ms)",
+                "duration p95 (ms)", "epochs"):
+        table.add_column(col, justify="right")
+    for m in metrics:
+        table.add_row(m.finger, str(m.rows), str(m.sounded), f"{m.velocity_range[0]}-{m.velocity_range[1]}",
+                      f"{m.val_nll:.3f}", f"{m.velocity_mae:.2f}", f"{m.duration_median_ms:.2f}",
+                      f"{m.duration_p95_ms:.2f}", str(m.epochs))
+    console.print(table)
+    console.print("* on held-out presses, judged by a forward model of the data; "
+                  "`python scripts/velocity_precision.py` measures it in simulation")
+    console.print(f"wrote {out}")
+
+
 def run() -> None:  # pragma: no cover - entry point helper
     app()
 

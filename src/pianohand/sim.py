@@ -134,13 +134,20 @@ class Simulator:
         m = self.model
         dt = self.scene.timestep
         ts = t0 + dt * np.arange(nstep)
-        out = np.empty((nstep, m.nu))
-        for j in range(m.nu):
-            out[:, j] = np.interp(ts, times, ctrl[:, j])
+        if times.size == 1:
+            out = np.tile(ctrl[0], (nstep, 1))
+            idx, w = np.zeros(nstep, int), np.zeros(nstep)
+        else:
+            # Linear interpolation of every actuator at once (as np.interp, held at the ends).
+            idx = np.clip(np.searchsorted(times, ts, side="right") - 1, 0, times.size - 2)
+            w = np.clip((ts - times[idx]) / (times[idx + 1] - times[idx]), 0.0, 1.0)
+            out = ctrl[idx] + w[:, None] * (ctrl[idx + 1] - ctrl[idx])
         if self._vel_pairs.size:
-            vel = np.gradient(ctrl[:, self._vel_pairs[:, 1]], times, axis=0) if times.size > 1 else np.zeros((1, len(self._vel_pairs)))
-            for k, (v, _) in enumerate(self._vel_pairs):
-                out[:, v] = np.interp(ts, times, vel[:, k])
+            if times.size > 1:
+                vel = np.gradient(ctrl[:, self._vel_pairs[:, 1]], times, axis=0)
+                out[:, self._vel_pairs[:, 0]] = vel[idx] + w[:, None] * (vel[np.minimum(idx + 1, times.size - 1)] - vel[idx])
+            else:
+                out[:, self._vel_pairs[:, 0]] = 0.0
         limited = m.actuator_ctrllimited.astype(bool)
         lo, hi = m.actuator_ctrlrange[limited, 0], m.actuator_ctrlrange[limited, 1]
         out[:, limited] = np.clip(out[:, limited], lo, hi)

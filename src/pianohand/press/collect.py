@@ -35,6 +35,7 @@ from pianohand.sim import Simulator
 
 COLUMNS = ("attempt", "finger", "key", "j2", "j3", "j4", "time_from_start", "velocity", "duration_to_signal", "others")
 HOLD_AFTER = 0.15  # s simulated after the waypoint is reached, for a late note-on
+CHUNK = 0.1  # s simulated between checks for the target's note-on
 CONTROL_DT = 0.002
 
 
@@ -164,15 +165,24 @@ class Presser:
         for a, g in zip(acts, goal):
             ctrl[:, a] = ctrl0[a] + s * (g - ctrl0[a])
         sim = Simulator(scene, d)
-        rec = sim.track(times, ctrl, duration=T + HOLD_AFTER)
-        ons = rec.note_ons()
+        start = float(d.time)
+        ons = []
+        # In chunks, stopping once the target key has sounded (the rest cannot change it).
+        step = int(round(CHUNK / CONTROL_DT))
+        for k in range(0, times.size - 1, step):
+            seg = slice(k, min(k + step, times.size - 1) + 1)
+            ons += sim.track(times[seg] - times[seg][0], ctrl[seg]).note_ons()
+            if any(e.note == attempt.key for e in ons):
+                break
+        else:
+            ons += sim.track(np.array([0.0, HOLD_AFTER]), np.tile(ctrl[-1], (2, 1))).note_ons()
         target = [e for e in ons if e.note == attempt.key]
         others = len({e.note for e in ons if e.note != attempt.key})
         if not target:
             return PressAttempt(**{**asdict(attempt), "velocity": 0, "duration_to_signal": float("nan"), "others": others})
         first = target[0]
         return PressAttempt(**{**asdict(attempt), "velocity": int(first.velocity),
-                                "duration_to_signal": float(first.time - rec.info["start"]), "others": others})
+                                "duration_to_signal": float(first.time - start), "others": others})
 
 
 def _worker(args: tuple) -> list[list]:

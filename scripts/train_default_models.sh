@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Collect press data and train the default press models shipped in assets/models/.
+# Fixed seeds: running it again gives the same data and (on the same machine) the same model.
+# Usage: scripts/train_default_models.sh [COUNT] [WORKERS]   (defaults: 20000 presses, 2 workers)
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+count="${1:-20000}"
+workers="${2:-2}"
+data="${PIANOHAND_DATA:-$here/pianohand-out/press_data_builtin.csv}"
+mkdir -p "$(dirname "$data")"
+resume=""
+[ -s "$data" ] && resume="--resume"
+pianohand collect "$data" --count "$count" --workers "$workers" --seed 2019 --hand builtin $resume
+pianohand train-mdn "$data" --out "$here/assets/models/press_builtin.pt" --seed 2019

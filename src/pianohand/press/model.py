@@ -1,0 +1,287 @@
+"""Training the press models, saving them safely, and the :class:`PressModel` facade.
+
+One model per finger (an MDN and a duration regressor each): the thumb presses with one
+joint (J4) and the fingers with two (J2, J3), so their parameter spaces differ, and each
+finger's hover pose and lever differ; separate models also let a finger be retrained
+alone. All of a hand's models live in one file.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+import warnings
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from pianohand import __version__
+from pianohand.errors import ConfigError
+from pianohand.fileio import atomic_open
+from pianohand.hand.fingers import FINGERS, parse_finger
+from pianohand.keyboard.layout import KeyDimensions
+from pianohand.keyboard.sensing import VelocitySensing
+from pianohand.press.data import PressData
+from pianohand.press.duration import DurationMLP
+from pianohand.press.mdn import MDN, most_likely, nll
+
+FORMAT = "pianohand-press-model"
+FORMAT_VERSION = 1
+MIN_SOUNDED = 40  # rows a finger needs before it gets a model
+
+
+def key_model() -> dict:
+    """What a press model depends on besides the hand: the keys' mechanics and sensing."""
+    dims, sensing = asdict(KeyDimensions()), asdict(VelocitySensing())
+    return {"dimensions": {k: float(v) for k, v in dims.items()}, "sensing": _plain(sensing)}
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {k: _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    return float(obj) if isinstance(obj, (int, float)) and not isinstance(obj, bool) else obj
+
+
+@dataclass(frozen=True)
+class TrainSettings:
+    components: int = 5
+    hidden: int = 64
+    layers: int = 2
+    epochs: int = 400
+    patience: int = 40
+    batch: int = 256
+    lr: float = 3e-3
+    validation: float = 0.15
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class FingerMetrics:
+    finger: str
+    rows: int
+    sounded: int
+    velocity_range: tuple[int, int]
+    val_nll: float
+    velocity_mae: float  # of most-likely presses, judged by a forward model of the data
+    duration_median_ms: float
+    duration_p95_ms: float
+    epochs: int
+
+
+@dataclass(frozen=True)
+class PressParams:
+    """One press: joint targets (rad) reached ``time_from_start`` seconds after the command."""
+
+    finger: str
+    j2: float
+    j3: float
+    j4: float
+    time_from_start: float
+    velocity: int  # the velocity asked for, after clamping to the finger's range
+    clamped: bool
+
+
+def _norm(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    m, s = a.mean(axis=0), a.std(axis=0)
+    return m, np.where(s > 1e-9, s, 1.0)
+
+
+def _fit(model: torch.nn.Module, loss_fn, x: torch.Tensor, y: torch.Tensor, xv: torch.Tensor, yv: torch.Tensor,
+         st: TrainSettings, gen: torch.Generator) -> tuple[float, int]:
+    """Adam with minibatches and early stopping on the validation loss; keeps the best weights."""
+    opt = torch.optim.Adam(model.parameters(), lr=st.lr)
+    best, best_state, since, epoch = math.inf, None, 0, 0
+    for epoch in range(1, st.epochs + 1):
+        perm = torch.randperm(x.shape[0], generator=gen)
+        for k in range(0, x.shape[0], st.batch):
+            idx = perm[k:k + st.batch]
+            opt.zero_grad()
+            loss = loss_fn(model, x[idx], y[idx])
+            loss.backward()
+            opt.step()
+        with torch.no_grad():
+            val = float(loss_fn(model, xv, yv))
+        if val < best - 1e-5:
+            best, since = val, 0
+            best_state = {k: v.detach().clone() for k, v in model.state_dict().items()}
+        else:
+            since += 1
+            if since >= st.patience:
+                break
+    if best_state is not None:
+        model.load_state_dict(best_state)
+    return best, epoch
+
+
+def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: list[str] | None = None
+          ) -> tuple[dict, list[FingerMetrics]]:
+    """Train an MDN and a duration regressor per finger; the model-file contents and metrics."""
+    torch.manual_seed(settings.seed)
+    codes = [parse_finger(f).code for f in (fingers or sorted(set(data.finger), key=lambda c: parse_finger(c).number))]
+    out_fingers, metrics = {}, []
+    for code in codes:
+        m = data.finger == code
+        sounded = m & (data.velocity > 0)
+        n = int(sounded.sum())
+        if n < MIN_SOUNDED:
+            raise ConfigError(f"finger {code} has {n} sounded presses in the data; it needs at least {MIN_SOUNDED}: "
+                              "collect more")
+        params = data.params(code)[(data.velocity[m] > 0)]
+        vel = data.velocity[sounded].astype(float)[:, None]
+        dur = data.duration[sounded]
+        rng = np.random.default_rng([settings.seed, parse_finger(code).number])
+        order = rng.permutation(n)
+        n_val = max(8, int(round(settings.validation * n)))
+        val, tr = order[:n_val], order[n_val:]
+        xm, xs = _norm(vel[tr])
+        ym, ys = _norm(params[tr])
+        dm, ds = _norm(dur[tr][:, None])
+        t = lambda a: torch.tensor(a, dtype=torch.float32)  # noqa: E731
+        X, Y = t((vel - xm) / xs), t((params - ym) / ys)
+        D = t(((dur[:, None] - dm) / ds)[:, 0])
+        gen = torch.Generator().manual_seed(settings.seed * 7919 + parse_finger(code).number)
+        mdn = MDN(1, params.shape[1], settings.hidden, settings.components, settings.layers)
+        val_nll, ep = _fit(mdn, lambda mod, a, b: nll(mod(a), b), X[tr], Y[tr], X[val], Y[val], settings, gen)
+        dur_net = DurationMLP(params.shape[1])
+        _fit(dur_net, lambda mod, a, b: ((mod(a) - b) ** 2).mean(), Y[tr], D[tr], Y[val], D[val], settings, gen)
+        # A forward model (parameters -> velocity) judges the MDN's presses on held-out targets.
+        fwd = DurationMLP(params.shape[1])
+        V = t(((vel - xm) / xs)[:, 0])
+        _fit(fwd, lambda mod, a, b: ((mod(a) - b) ** 2).mean(), Y[tr], V[tr], Y[val], V[val], settings, gen)
+        with torch.no_grad():
+            ml = most_likely(mdn(X[val]))
+            v_hat = fwd(ml).numpy() * xs[0] + xm[0]
+            d_hat = dur_net(Y[val]).numpy() * ds[0] + dm[0]
+        err_ms = np.abs(d_hat - dur[val]) * 1e3
+        lo, hi = (int(round(v)) for v in np.percentile(vel[:, 0], [1, 99]))
+        metrics.append(FingerMetrics(code, int(m.sum()), n, (lo, hi), val_nll, float(np.mean(np.abs(v_hat - vel[val, 0]))),
+                                     float(np.median(err_ms)), float(np.percentile(err_ms, 95)), ep))
+        out_fingers[code] = {
+            "params": ["j4", "time_from_start"] if parse_finger(code).is_thumb else ["j2", "j3", "time_from_start"],
+            "mdn_config": mdn.config(), "mdn_state": mdn.state_dict(),
+            "duration_config": dur_net.config(), "duration_state": dur_net.state_dict(),
+            "x_norm": [float(xm[0]), float(xs[0])], "y_norm": [ym.tolist(), ys.tolist()],
+            "d_norm": [float(dm[0]), float(ds[0])], "velocity_range": [lo, hi], "rows": int(m.sum()), "sounded": n,
+        }
+    contents = {
+        "format": FORMAT, "format_version": FORMAT_VERSION, "package": __version__,
+        "hand": data.header.get("hand", "builtin"), "keyboard": data.header.get("keyboard", "full"),
+        "key_model": key_model(), "data_sha256": data.sha256, "data_header": dict(data.header),
+        "train_settings": asdict(settings), "fingers": out_fingers,
+        "metrics": [asdict(mm) | {"velocity_range": list(mm.velocity_range)} for mm in metrics],
+        "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    }
+    return contents, metrics
+
+
+def save(contents: dict, path: str | Path) -> None:
+    """Write a model file atomically."""
+    with atomic_open(path, "wb") as fh:
+        torch.save(contents, fh)
+
+
+class PressModel:
+    """Press parameters for a target velocity, and the delay until a press sounds."""
+
+    def __init__(self, contents: dict, source: str = "<memory>"):
+        self.source = source
+        self.contents = contents
+        self.hand = contents["hand"]
+        self._mdn, self._dur = {}, {}
+        for code, f in contents["fingers"].items():
+            mdn = MDN(**f["mdn_config"])
+            mdn.load_state_dict(f["mdn_state"])
+            dur = DurationMLP(**f["duration_config"])
+            dur.load_state_dict(f["duration_state"])
+            self._mdn[code], self._dur[code] = mdn.eval(), dur.eval()
+
+    # ------------------------------------------------------------------ loading
+    @classmethod
+    def load(cls, path: str | Path, hand: str | None = None) -> "PressModel":
+        """Load a model file (``torch.load(weights_only=True)``: it can never run code);
+        refuse one that is not a press model, or was made for another hand or other keys."""
+        path = Path(path)
+        if not path.is_file():
+            raise ConfigError(f"press model {path} does not exist: train one with `pianohand train-mdn`")
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # torch's notes on foreign pickle protocols
+                contents = torch.load(path, map_location="cpu", weights_only=True)
+        except Exception as exc:  # pickle errors, zip errors, refused globals
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise ConfigError(f"{path} is not a readable press model ({first[:120]}): retrain it with "
+                              "`pianohand train-mdn`") from None
+        if not isinstance(contents, dict) or contents.get("format") != FORMAT:
+            raise ConfigError(f"{path} is not a pianohand press model")
+        if contents.get("format_version") != FORMAT_VERSION:
+            raise ConfigError(f"{path} has model format {contents.get('format_version')}, this pianohand reads "
+                              f"{FORMAT_VERSION}: retrain it")
+        if hand is not None and contents.get("hand") != hand:
+            raise ConfigError(f"{path} was trained for the {contents.get('hand')!r} hand, not {hand!r}: "
+                              "train one for this hand")
+        if contents.get("key_model") != key_model():
+            raise ConfigError(f"{path} was trained on keys with other dimensions or sensing: retrain it for these keys")
+        try:
+            return cls(contents, str(path))
+        except (KeyError, RuntimeError, TypeError) as exc:
+            raise ConfigError(f"{path} is damaged ({type(exc).__name__}): retrain it") from None
+
+    @classmethod
+    def default(cls, hand: str = "builtin") -> "PressModel":
+        """The shipped model (``assets/models/press_<hand>.pt``, or ``$PIANOHAND_MODELS``)."""
+        return cls.load(default_model_path(hand), hand=hand)
+
+    # ------------------------------------------------------------------ use
+    @property
+    def fingers(self) -> tuple[str, ...]:
+        return tuple(self.contents["fingers"])
+
+    def _finger(self, finger) -> tuple[str, dict]:
+        code = parse_finger(finger).code
+        if code not in self.contents["fingers"]:
+            raise ConfigError(f"the press model has no finger {code} (it has {', '.join(self.fingers)})")
+        return code, self.contents["fingers"][code]
+
+    def velocity_range(self, finger) -> tuple[int, int]:
+        """The velocities this finger reached in the training data (1st-99th percentile)."""
+        _, f = self._finger(finger)
+        lo, hi = f["velocity_range"]
+        return int(lo), int(hi)
+
+    def press_params(self, finger, velocity: float) -> PressParams:
+        """The most likely press for ``velocity`` (clamped to the finger's range)."""
+        code, f = self._finger(finger)
+        lo, hi = self.velocity_range(code)
+        v = float(min(max(velocity, lo), hi))
+        xm, xs = f["x_norm"]
+        with torch.no_grad():
+            y = most_likely(self._mdn[code](torch.tensor([[(v - xm) / xs]], dtype=torch.float32)))[0].numpy()
+        ym, ys = (np.asarray(a) for a in f["y_norm"])
+        p = dict(zip(f["params"], y * ys + ym))
+        return PressParams(code, float(p.get("j2", 0.0)), float(p.get("j3", 0.0)), float(p.get("j4", 0.0)),
+                           float(max(p["time_from_start"], 0.05)), int(round(v)), v != velocity)
+
+    def hit_delay(self, finger, params: PressParams) -> float:
+        """Seconds from the press command until the key sounds."""
+        code, f = self._finger(finger)
+        x = np.array([getattr(params, k) for k in f["params"]])
+        ym, ys = (np.asarray(a) for a in f["y_norm"])
+        with torch.no_grad():
+            d = self._dur[code](torch.tensor(((x - ym) / ys)[None], dtype=torch.float32)).item()
+        dm, ds = f["d_norm"]
+        return float(d * ds + dm)
+
+
+def default_model_path(hand: str = "builtin") -> Path:
+    base = os.environ.get("PIANOHAND_MODELS")
+    folder = Path(base) if base else Path(__file__).resolve().parents[3] / "assets" / "models"
+    return folder / f"press_{hand}.pt"
+
+
+__all__ = ["FINGERS", "FingerMetrics", "PressModel", "PressParams", "TrainSettings", "default_model_path",
+           "key_model", "save", "train"]

@@ -1,0 +1,150 @@
+"""Press models: data checks, training, safe model files, the PressModel facade, collection."""
+
+import csv
+import pickle
+
+import numpy as np
+import pytest
+import torch
+from typer.testing import CliRunner
+
+from pianohand.cli import app
+from pianohand.errors import ConfigError
+from pianohand.press.collect import COLUMNS, CollectSettings, collect
+from pianohand.press.data import load_press_data
+from pianohand.press.model import PressModel, TrainSettings, save, train
+
+runner = CliRunner()
+
+
+def _synthetic(path, hand="builtin", n=600, seed=0):
+    """A collection-shaped file whose velocity and delay follow a known law."""
+    rng = np.random.default_rng(seed)
+    with open(path, "w", newline="") as fh:
+        for k, v in CollectSettings(hand=hand).header().items():
+            fh.write(f"# {k}: {v}\n")
+        w = csv.writer(fh)
+        w.writerow(COLUMNS)
+        for i in range(n):
+            finger = ("ff", "th")[i % 2]
+            j2, j3, j4, t = rng.uniform(0, 1.5), rng.uniform(0, 1.5), rng.uniform(0, 1.2), rng.uniform(0.2, 1.75)
+            if finger == "th":
+                j2 = j3 = 0.0
+                vel = int(np.clip(80 * j4 / t, 0, 127))
+            else:
+                j4 = 0.0
+                vel = int(np.clip(60 * j3 / t, 0, 127))
+            dur = 0.6 * t if vel > 0 else ""
+            w.writerow([i, finger, 60, j2, j3, j4, t, vel, dur, 0])
+    return path
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    path = _synthetic(tmp_path_factory.mktemp("data") / "press.csv")
+    contents, metrics = train(load_press_data(path), TrainSettings(epochs=150, patience=30, hidden=32, seed=1))
+    model_path = tmp_path_factory.mktemp("model") / "press.pt"
+    save(contents, model_path)
+    return model_path, contents, metrics
+
+
+def test_training_learns_the_delay_and_reports_metrics(trained):
+    _, contents, metrics = trained
+    assert {m.finger for m in metrics} == {"th", "ff"}
+    for m in metrics:
+        assert np.isfinite(m.val_nll) and m.duration_median_ms < 15.0  # delay = 0.6 · time_from_start
+
+
+def test_model_file_round_trips_exactly(trained):
+    path, contents, _ = trained
+    model = PressModel.load(path, hand="builtin")
+    again = PressModel(contents)
+    for v in (10, 40, 90):
+        assert model.press_params("ff", v) == again.press_params("ff", v)
+    loaded = torch.load(path, weights_only=True)
+    for k, t in contents["fingers"]["ff"]["mdn_state"].items():
+        assert torch.equal(loaded["fingers"]["ff"]["mdn_state"][k], t)
+    assert loaded["fingers"]["ff"]["y_norm"] == contents["fingers"]["ff"]["y_norm"]
+    p = model.press_params(2, 50)
+    assert p.finger == "ff" and p.j4 == 0.0 and 0.05 <= p.time_from_start
+    assert model.hit_delay("ff", p) == pytest.approx(0.6 * p.time_from_start, abs=0.03)
+    lo, hi = model.velocity_range("ff")
+    assert model.press_params("ff", 500).velocity == hi and model.press_params("ff", 500).clamped
+
+
+def test_foreign_tampered_and_code_carrying_files_are_refused(trained, tmp_path):
+    path, contents, _ = trained
+    with pytest.raises(ConfigError, match="trained for the 'builtin' hand"):
+        PressModel.load(path, hand="menagerie")
+    other = dict(contents, key_model={"dimensions": {}, "sensing": {}})
+    save(other, tmp_path / "keys.pt")
+    with pytest.raises(ConfigError, match="other dimensions or sensing"):
+        PressModel.load(tmp_path / "keys.pt")
+    raw = bytearray(path.read_bytes())
+    raw[len(raw) // 2:len(raw) // 2 + 64] = b"\x00" * 64
+    (tmp_path / "broken.pt").write_bytes(bytes(raw))
+    with pytest.raises(ConfigError, match="not a readable press model|damaged"):
+        PressModel.load(tmp_path / "broken.pt")
+
+    class Evil:
+        def __reduce__(self):
+            return (print, ("this must never run",))
+
+    with open(tmp_path / "evil.pt", "wb") as fh:
+        torch.save({"format": "pianohand-press-model", "x": Evil()}, fh)
+    with pytest.raises(ConfigError, match="not a readable press model"):
+        PressModel.load(tmp_path / "evil.pt")
+    (tmp_path / "plain.pt").write_bytes(pickle.dumps([1, 2, 3]))
+    with pytest.raises(ConfigError):
+        PressModel.load(tmp_path / "plain.pt")
+
+
+def test_bad_data_gives_one_clear_error(tmp_path):
+    (tmp_path / "empty.csv").write_text("")
+    with pytest.raises(ConfigError, match="is empty"):
+        load_press_data(tmp_path / "empty.csv")
+    (tmp_path / "cols.csv").write_text("attempt,finger,key\n0,ff,60\n")
+    with pytest.raises(ConfigError, match="lacks the column"):
+        load_press_data(tmp_path / "cols.csv")
+    good = _synthetic(tmp_path / "good.csv", n=10).read_text().splitlines()
+    good[-1] = good[-1].replace(good[-1].split(",")[6], "nan", 1)
+    (tmp_path / "nan.csv").write_text("\n".join(good) + "\n")
+    with pytest.raises(ConfigError, match="NaN"):
+        load_press_data(tmp_path / "nan.csv")
+    with pytest.raises(ConfigError, match="does not exist"):
+        load_press_data(tmp_path / "missing.csv")
+    _synthetic(tmp_path / "menagerie.csv", hand="menagerie", n=100)
+    r = runner.invoke(app, ["train-mdn", str(tmp_path / "menagerie.csv"), "--out", str(tmp_path / "m.pt")])
+    assert r.exit_code == 2 and "collected with the 'menagerie' hand" in r.output and "Traceback" not in r.output
+    few = _synthetic(tmp_path / "few.csv", n=30)
+    with pytest.raises(ConfigError, match="needs at least"):
+        train(load_press_data(few))
+
+
+def test_collection_resumes_to_the_same_rows(tmp_path):
+    settings = CollectSettings(fingers=("ff", "th"), keys=(60,), seed=3, keyboard="53-72")
+    straight, halves = tmp_path / "straight.csv", tmp_path / "halves.csv"
+    list(collect(straight, settings, 6))
+    list(collect(halves, settings, 3))
+    with pytest.raises(ConfigError, match="--resume"):
+        list(collect(halves, settings, 6))
+    with pytest.raises(ConfigError, match="other settings"):
+        list(collect(halves, CollectSettings(fingers=("ff",), keys=(60,), seed=4, keyboard="53-72"), 6, resume=True))
+    list(collect(halves, settings, 6, resume=True))
+    rows = lambda p: [r for r in p.read_text().splitlines() if not r.startswith("#")]  # noqa: E731
+    assert rows(straight) == rows(halves) and len(rows(straight)) == 7
+    data = load_press_data(straight)
+    assert set(data.finger) <= {"ff", "th"} and np.all(data.velocity >= 0)
+
+
+def test_the_shipped_default_model_loads_and_answers():
+    model = PressModel.default()
+    assert set(model.fingers) == {"th", "ff", "mf", "rf", "lf"}
+    for f in model.fingers:
+        lo, hi = model.velocity_range(f)
+        assert 1 <= lo < hi <= 127
+        p = model.press_params(f, (lo + hi) / 2)
+        assert 0.05 <= p.time_from_start <= 2.0 and not p.clamped
+        assert 0.0 < model.hit_delay(f, p) < 2.0
+    with pytest.raises(ConfigError, match="does not exist"):
+        PressModel.default("menagerie")
