@@ -29,7 +29,6 @@ def main() -> None:
     lim = JointLimits(names, [1.5, 2.0, 2.0], [15.0, 20.0, 20.0], [15.0, 30.0, 30.0])
     a, b, c = np.array([0.0, 0.2, 0.4]), np.array([0.12, 0.9, 0.6]), np.array([0.30, 0.3, 0.2])
     first = ptp(a, b, lim)
-    second = ptp(b, c, lim)
     slow = [ptp(a, b, lim, 0.5, 0.5), ptp(b, c, lim, 0.5, 0.5)]
     blended = blend(slow, 0.15, lim)
     stop_and_go = slow[0].duration + slow[1].duration

@@ -11,8 +11,6 @@ HAND_MODELS = ("builtin", "menagerie")
 
 def load_hand(model: str = "builtin", side: str = "right", menagerie_root=None):
     """MjSpec of a hand model ('builtin' or 'menagerie') with its side's name prefix and fingertip sites."""
-    import mujoco  # noqa: F401  (keeps the import of pianohand.hand light)
-
     from pianohand.hand.table import add_fingertip_sites
 
     key = str(model).strip().lower()

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Iterator, Sequence
@@ -261,4 +260,3 @@ def collect(path: str | Path, settings: CollectSettings, count: int, workers: in
             with ctx.Pool(workers) as pool:
                 for rows in pool.imap(_worker, batches):
                     yield from emit(rows)
-            os.sync() if hasattr(os, "sync") else None
