@@ -11,6 +11,8 @@ import os
 import platform
 import time
 
+import mujoco
+
 from pianohand.scene import build_scene
 from pianohand.scripted import press_reference
 from pianohand.sim import Simulator
@@ -25,19 +27,21 @@ def main() -> None:
     sim = Simulator(scene)
     fingers = ["ff", "mf", "rf", "lf"]
     notes = [60, 62, 64, 65, 67, 69, 71, 72]
-    refs = []
-    for i in range(args.presses):
-        data = scene.make_data()
-        times, ctrl, _ = press_reference(scene, fingers[i % 4], notes[i % len(notes)], ramp=0.03 + 0.05 * (i % 5), data=data)
-        refs.append((times, ctrl))
     simulated = 0.0
     sounded = 0
-    t0 = time.perf_counter()
-    for times, ctrl in refs:
+    wall = 0.0
+    rest = scene.make_data()
+    for i in range(args.presses):
+        # Each press starts from rest (hand home, keys up); only the physics is timed.
+        mujoco.mj_copyData(sim.data, scene.model, rest)
+        sim.sensor.reset(sim.data.time, scene.key_angles(sim.data))
+        times, ctrl, _ = press_reference(scene, fingers[i % 4], notes[i % len(notes)], ramp=0.03 + 0.05 * (i % 5),
+                                         data=rest)
+        t0 = time.perf_counter()
         rec = sim.track(times, ctrl)
+        wall += time.perf_counter() - t0
         simulated += float(times[-1])
         sounded += len(rec.note_ons())
-    wall = time.perf_counter() - t0
     steps = simulated / scene.timestep
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     print(f"scene: {scene.keyboard.describe()}, hand {args.hand}, nv {scene.model.nv}, timestep {scene.timestep * 1e3:.1f} ms")
