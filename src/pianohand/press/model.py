@@ -263,6 +263,14 @@ class PressModel:
             y = most_likely(self._mdn[code](torch.tensor([[(v - xm) / xs]], dtype=torch.float32)))[0].numpy()
         ym, ys = (np.asarray(a) for a in f["y_norm"])
         p = dict(zip(f["params"], y * ys + ym))
+        # Inside the ranges the data was collected over (a mixture mean may stray past them).
+        head = self.contents.get("data_header", {})
+        for name in ("j2", "j3", "j4", "time_from_start"):
+            if name in p:
+                key = "time_range" if name == "time_from_start" else f"{name}_range"
+                lo_hi = [float(x) for x in head.get(key, "").split(",") if x.strip()]
+                if len(lo_hi) == 2:
+                    p[name] = min(max(p[name], lo_hi[0]), lo_hi[1])
         return PressParams(code, float(p.get("j2", 0.0)), float(p.get("j3", 0.0)), float(p.get("j4", 0.0)),
                            float(max(p["time_from_start"], 0.05)), int(round(v)), v != velocity)
 
