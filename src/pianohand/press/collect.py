@@ -215,7 +215,10 @@ def collect(path: str | Path, settings: CollectSettings, count: int, workers: in
             chunk: int = 32) -> Iterator[int]:
     """Append ``count`` attempts to the CSV at ``path``, yielding after each written row
     (for a progress bar). Rows are flushed as they are made, so an interruption loses at
-    most the attempts in flight; ``resume`` continues a file made with the same settings."""
+    most the attempts in flight; ``resume`` continues a file made with the same settings.
+
+    With ``workers > 1`` the attempts run in spawned processes: call it from a script's
+    ``if __name__ == "__main__":`` block (as for any multiprocessing code)."""
     path = Path(path)
     if count < 1:
         raise ConfigError(f"count must be ≥ 1, got {count}")
