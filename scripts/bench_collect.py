@@ -10,6 +10,7 @@ import os
 import platform
 import time
 
+from pianohand.hand.fingers import parse_finger
 from pianohand.press.collect import CollectSettings, Presser, draw
 from pianohand.scene import build_scene
 
@@ -25,7 +26,7 @@ def main() -> None:
     t0 = time.perf_counter()
     for f in settings.fingers:  # hover poses (IK + settling) once per finger and key
         for k in settings.keys:
-            presser.hover_state(__import__("pianohand").hand.fingers.parse_finger(f), k)
+            presser.hover_state(parse_finger(f), k)
     setup = time.perf_counter() - t0
     t0 = time.perf_counter()
     sounded = sum(presser.press(draw(settings, i)).velocity > 0 for i in range(args.presses))

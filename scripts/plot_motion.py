@@ -7,12 +7,11 @@ Usage: python scripts/plot_motion.py [--out docs/img/motion.png]
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from pianohand.fileio import atomic_open
 from pianohand.motion import JointLimits, blend, densify, ptp, scale_to_duration
 
 
@@ -63,11 +62,8 @@ def main() -> None:
     axes[0, 0].legend(fontsize=8)
     fig.tight_layout()
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".png")
-    os.close(fd)
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, out)
+    with atomic_open(out, "wb") as fh:
+        fig.savefig(fh, format="png", dpi=110)
     print(f"wrote {out}")
     print(f"PTP {first.duration:.4f} s; blend {blended.trajectory.duration:.4f} s vs stop-and-go {stop_and_go:.4f} s "
           f"(saved {blended.saved:.4f} s); scaled {scaled.duration:.4f} s, {scaled.times.size} knots")

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -92,11 +90,8 @@ def _plot(rows, model, path: Path) -> None:
         ax.set_ylim(-3, 130)
     np.atleast_1d(axes)[-1].set_xlabel("target MIDI velocity (grey: the finger's reachable range)")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".png")
-    os.close(fd)
-    fig.savefig(tmp, dpi=100)
-    os.replace(tmp, path)
+    with atomic_open(path, "wb") as fh:
+        fig.savefig(fh, format="png", dpi=100)
 
 
 if __name__ == "__main__":

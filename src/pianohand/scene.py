@@ -18,7 +18,7 @@ import numpy as np
 from pianohand.errors import ConfigError
 from pianohand.hand import Mount, load_hand
 from pianohand.hand.fingers import FINGERS, Finger, parse_finger
-from pianohand.hand.postures import finger_posture, hand_posture
+from pianohand.hand.postures import hand_posture
 from pianohand.hand.shadow import prefix_for
 from pianohand.hand.table import FingerParts, finger_table
 from pianohand.keyboard.layout import Keyboard
@@ -182,9 +182,7 @@ class Scene:
         single fingers to other postures, e.g. ``{"mf": "curled"}``), servos holding it."""
         data = mujoco.MjData(self.model)
         for h in self.hands:
-            q = hand_posture(posture)
-            for finger, name in (fingers or {}).items():
-                q.update(finger_posture(finger, name))
+            q = hand_posture(posture, fingers=fingers)
             for joint, value in q.items():
                 data.qpos[self.qpos_adr(h.prefix + joint)] = value
         mujoco.mj_forward(self.model, data)

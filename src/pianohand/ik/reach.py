@@ -107,9 +107,6 @@ def write_csv(table: ReachTable, path: str | Path) -> None:
 def write_heatmap(table: ReachTable, path: str | Path) -> None:
     """A 5 x 5 heatmap of the widest interval per finger pair: to a white key above the
     diagonal, to a black key below it."""
-    import os
-    import tempfile
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -132,10 +129,6 @@ def write_heatmap(table: ReachTable, path: str | Path) -> None:
                  fontsize=9)
     fig.colorbar(im, ax=ax)
     fig.tight_layout()
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, suffix=".png")
-    os.close(fd)
-    fig.savefig(tmp, dpi=110)
+    with atomic_open(path, "wb") as fh:
+        fig.savefig(fh, format="png", dpi=110)
     plt.close(fig)
-    os.replace(tmp, target)

@@ -20,7 +20,7 @@ import numpy as np
 
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import Finger, parse_finger
-from pianohand.hand.postures import finger_posture, hand_posture
+from pianohand.hand.postures import hand_posture
 from pianohand.ik.targets import HoverSpec, KeyTarget, key_target
 from pianohand.ik.tasks import CouplingTask, HeadingTask, PositionTask
 from pianohand.keyboard.notes import is_black, note_name
@@ -109,9 +109,7 @@ class HandIK:
     def posture_q(self, posture: str = "hover", fingers: dict | None = None, mount=None) -> np.ndarray:
         """A kinematic-model configuration in a named posture (mount at ``mount`` or zero)."""
         q = np.zeros(self.model.nq)
-        values = hand_posture(posture)
-        for f, name in (fingers or {}).items():
-            values.update(finger_posture(f, name))
+        values = hand_posture(posture, fingers=fingers)
         for joint, v in values.items():
             q[self.model.jnt_qposadr[self.model.joint(self.hand.prefix + joint).id]] = v
         if mount is not None:

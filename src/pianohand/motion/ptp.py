@@ -80,9 +80,7 @@ def ptp_profile(start: np.ndarray, goal: np.ndarray, limits: JointLimits) -> PTP
     delta[np.abs(delta) <= POSITION_TOLERANCE] = 0.0
     dist = np.abs(delta)
     vmax, amax, dmax = limits.velocity, limits.acceleration, limits.deceleration
-    ramp = vmax * vmax * (0.5 / amax + 0.5 / dmax)
-    durations = np.where(dist >= ramp, vmax / amax + vmax / dmax + (dist - ramp) / vmax,
-                         np.sqrt(2.0 * dist * (amax + dmax) / (amax * dmax)))
+    durations = np.atleast_1d(single_joint_duration(dist, vmax, amax, dmax))
     n = dist.size
     zero = np.zeros(n)
     if n == 0 or not np.any(dist > 0):
