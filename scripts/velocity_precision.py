@@ -31,16 +31,22 @@ def main() -> None:
     ap.add_argument("--model", default=None)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--out", default="pianohand-out/velocity")
-    ap.add_argument("--keyboard", default="53-72")
+    ap.add_argument("--keyboard", default="48-96")
+    ap.add_argument("--octave", type=int, default=0, help="Play the keys this many octaves higher (C5-G5: 1).")
+    ap.add_argument("--uncalibrated", action="store_true", help="The MDN's most likely press alone, without the "
+                                                                "model's simulated calibration.")
     args = ap.parse_args()
     model = PressModel.load(args.model) if args.model else PressModel.default()
-    presser = Presser(build_scene(keyboard=args.keyboard), CollectSettings(keyboard=args.keyboard))
+    head = model.contents.get("data_header", {})
+    hover = {k: float(head[k]) for k in ("height", "thumb_height", "white_depth", "black_depth") if k in head}
+    presser = Presser(build_scene(keyboard=args.keyboard), CollectSettings(keyboard=args.keyboard, **hover))
     rows = []
     for finger, key in KEYS.items():
         if finger not in model.fingers:
             continue
+        key += 12 * args.octave
         for target in TARGETS:
-            p = model.press_params(finger, target)
+            p = model.press_params(finger, target, calibrated=not args.uncalibrated)
             for rep in range(args.repeats):
                 a = presser.press(PressAttempt(len(rows), finger, key, p.j2, p.j3, p.j4, p.time_from_start))
                 rows.append((finger, key, target, p.velocity, p.clamped, rep, a.velocity,
@@ -56,7 +62,7 @@ def main() -> None:
         r = [x for x in rows if x[0] == finger]
         if not r:
             continue
-        lo, hi = model.velocity_range(finger)
+        lo, hi = model.velocity_range(finger, calibrated=not args.uncalibrated)
         inr = [x for x in r if lo <= x[2] <= hi]
         mae_in = float(np.mean([abs(x[6] - x[2]) for x in inr])) if inr else float("nan")
         mae_all = float(np.mean([abs(x[6] - x[2]) for x in r]))
@@ -66,7 +72,7 @@ def main() -> None:
     bins = [(1, 20), (21, 40), (41, 60), (61, 80), (81, 100), (101, 127)]
     print("MAE per target bin (all fingers, targets inside each finger's range):")
     for a, b in bins:
-        sel = [abs(x[6] - x[2]) for x in rows if a <= x[2] <= b and model.velocity_range(x[0])[0] <= x[2] <= model.velocity_range(x[0])[1]]
+        sel = [abs(x[6] - x[2]) for x in rows if a <= x[2] <= b and model.velocity_range(x[0], not args.uncalibrated)[0] <= x[2] <= model.velocity_range(x[0], not args.uncalibrated)[1]]
         print(f"  {a:>3}-{b:<3}: " + (f"{np.mean(sel):.2f} ({len(sel)} presses)" if sel else "outside every range"))
     _plot(rows, model, out / "velocity.png")
     print(f"wrote {out / 'velocity.csv'} and {out / 'velocity.png'}")

@@ -121,3 +121,23 @@ def test_reach_table_spans_and_chords(ik):
     # Unlike the thesis' hand, this model lets the index cross over the thumb (see
     # docs/kinematics.md): the thumb swings under the palm without touching it.
     assert crossing_reach(ik, 2, 64, max_interval=2) == 2
+
+
+def test_sliding_a_pose_keeps_the_finger_over_the_new_key():
+    scene = build_scene(keyboard="48-84", keyboard_pose=KeyboardPose(x=0.01, y=-0.02, yaw=math.radians(4)))
+    ik = HandIK(scene)
+    r = ik.solve({2: 62})
+    assert r.success
+    for note in (50, 60, 74, 83):
+        q = ik.slid(r.q, 2, 62, note)
+        assert np.allclose(q[2:], r.q[2:])  # only the mount's x/y slides moved
+        assert np.linalg.norm(ik.fingertip(q, 2) - ik.target(2, note).point) < 1e-9
+    with pytest.raises(ConfigError, match="differ in colour"):
+        ik.slid(r.q, 2, 62, 61)
+
+
+def test_press_poses_do_not_depend_on_the_keyboard_preset():
+    from pianohand.ik.poses import PressPoses
+
+    poses = [PressPoses(HandIK(build_scene(keyboard=kb))).reference(3, False)[1] for kb in ("53-72", "full")]
+    assert np.allclose(poses[0][4:], poses[1][4:], atol=1e-8)  # joints beyond the mount

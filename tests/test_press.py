@@ -148,3 +148,41 @@ def test_the_shipped_default_model_loads_and_answers():
         assert 0.0 < model.hit_delay(f, p) < 2.0
     with pytest.raises(ConfigError, match="does not exist"):
         PressModel.default("menagerie")
+
+
+def test_calibration_picks_the_press_that_played_closest(trained):
+    from pianohand.press.calibrate import choose, played_range
+
+    _, contents, _ = trained
+    cal = {"hold": 0.15, "lift": 0.08, "fingers": {"ff": {
+        "input": [10, 20, 30, 40], "played": [0, 18, 33, 35],
+        "delay": [float("nan"), 0.30, 0.25, 0.20], "release": [float("nan"), 0.09, 0.08, float("nan")]}}}
+    assert choose(cal, "ff", 31) == 2 and choose(cal, "ff", 5) == 1  # 0 and unreleased presses never chosen
+    assert played_range(cal, "ff") == (18, 33)
+    model = PressModel({**contents, "calibration": cal})
+    p = model.press_params("ff", 31)
+    assert (p.delay, p.release, p.expected_velocity) == (0.25, 0.08, 33)
+    assert p == PressModel({**contents, "calibration": cal}).press_params("ff", 31)
+    assert model.velocity_range("ff") == (18, 33) and model.press_params("ff", 60).clamped
+    raw = model.press_params("ff", 31, calibrated=False)
+    assert np.isnan(raw.delay) and raw.velocity == 31
+
+
+def test_shipped_calibration_replays_in_simulation():
+    """A calibrated press, simulated afresh from its press pose, plays what the model says."""
+    from pianohand.hand.fingers import REFERENCE_KEYS
+    from pianohand.press.calibrate import HOVER_KEYS
+    from pianohand.press.collect import PressAttempt, Presser
+    from pianohand.scene import build_scene
+
+    model = PressModel.default()
+    head = model.contents["data_header"]
+    presser = Presser(build_scene(keyboard="60-84"),
+                      CollectSettings(keyboard="60-84", **{k: float(head[k]) for k in HOVER_KEYS}))
+    key = REFERENCE_KEYS[3][0] + 12  # an octave above the calibrated key: the press pose slides
+    p = model.press_params("mf", 40)
+    played, release = presser.press_cycle(PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start),
+                                          model.calibration["hold"], model.calibration["lift"])
+    assert played.velocity == p.expected_velocity and abs(played.velocity - 40) <= 3
+    assert played.duration_to_signal == pytest.approx(p.delay, abs=2e-3)
+    assert release == pytest.approx(p.release, abs=2e-3)

@@ -23,6 +23,14 @@ def _fail(error: Exception) -> None:
     raise typer.Exit(code=2)
 
 
+def _progress():
+    """A rich progress bar on stderr (description, bar, count, time left)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    return Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                    TimeRemainingColumn(), console=err_console)
+
+
 def _version(value: bool) -> None:
     if value:
         console.print(f"pianohand {__version__}")
@@ -166,8 +174,6 @@ def collect(
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
 ) -> None:
     """Collect random single-waypoint presses and what they sounded (thesis §3.7.1)."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
-
     try:
         from pianohand.keyboard.notes import parse_note
         from pianohand.press.collect import CollectSettings, collect as run_collect, existing_attempts
@@ -185,8 +191,7 @@ def collect(
         from pathlib import Path
 
         done = len(existing_attempts(out)) if resume and Path(out).is_file() and Path(out).stat().st_size else 0
-        with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
-                      TimeRemainingColumn(), console=err_console) as bar:
+        with _progress() as bar:
             task = bar.add_task("pressing", total=count, completed=min(done, count))
             for _ in run_collect(out, settings, count, workers=workers, resume=resume):
                 bar.advance(task)
@@ -195,6 +200,95 @@ def collect(
     except KeyboardInterrupt:
         _fail(PianohandError(f"interrupted: {out} keeps every finished press; continue with --resume"))
     console.print(f"{out}: {count} attempts")
+
+
+@app.command()
+def play(
+    song: Optional[str] = typer.Argument(None, help="MIDI file, or a JSON list of PressGoals (default: the bundled "
+                                                    "Alle meine Entchen)."),
+    out: Optional[str] = typer.Option(None, "--out", help="Folder for played.mid and report.json "
+                                                          "(default: pianohand-out/<song name>/)."),
+    tempo: str = typer.Option("score", help="score (as written, slowed only if too fast), max (as fast as the "
+                                            "hand can), or a BPM."),
+    strict: bool = typer.Option(False, "--strict", help="Fail instead of slowing down a passage that is too fast."),
+    track: Optional[str] = typer.Option(None, help="Play one track: its index or name (default: all but drums)."),
+    channel: Optional[int] = typer.Option(None, min=0, max=15, help="Play one MIDI channel."),
+    transpose: int = typer.Option(0, help="Semitones to shift every note."),
+    fit: bool = typer.Option(False, "--fit", help="Shift by octaves so the most notes fit the keyboard."),
+    fingering: Optional[str] = typer.Option(None, help="PIG-style fingering file (default: song.txt beside the MIDI, "
+                                                       "if any; otherwise computed)."),
+    model: Optional[str] = typer.Option(None, help="Press model file (default: the shipped one for the hand)."),
+    hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
+    keyboard: str = typer.Option("auto", help="Keys to simulate: auto (the piece's range and an octave either "
+                                              "side), a preset or a range."),
+    plot: Optional[str] = typer.Option(None, help="Write a planned-vs-played piano roll PNG here."),
+    audio: Optional[str] = typer.Option(None, help="Write what the hand played as a WAV file here."),
+    video: Optional[str] = typer.Option(None, help="Render an MP4 of the hand here (MUJOCO_GL=egl when headless)."),
+    port: Optional[str] = typer.Option(None, help="Send the events live to this MIDI output port, paced to real "
+                                                  "time (`pianohand ports` lists them)."),
+    view: bool = typer.Option(False, "--view", help="Replay the performance in MuJoCo's viewer (needs a display)."),
+    force: bool = typer.Option(False, "--force", help="Overwrite existing outputs."),
+) -> None:
+    """Play a MIDI file with the simulated hand; write the MIDI it played and a report."""
+    try:
+        from pianohand.performance import DEFAULT_SONG, PlayOptions, play as run_play
+
+        options = PlayOptions(tempo=tempo, strict=strict, track=track, channel=channel, transpose=transpose, fit=fit,
+                              fingering=fingering, model=model, hand=hand, keyboard=keyboard, force=force, plot=plot,
+                              audio=audio, video=video, port=port, view=view)
+        with _progress() as bar:
+            def frames(total: int):
+                task = bar.add_task("rendering", total=total)
+                return lambda: bar.advance(task)
+
+            perf = run_play(song, out, options, progress=frames)
+    except PianohandError as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(PianohandError(f"cannot write the outputs: {exc.strerror} ({exc.filename}); choose another --out"))
+    from pathlib import Path
+
+    r = perf.report
+    t = Table(title=f"{Path(song).name if song else DEFAULT_SONG.name}: {r.notes_played} notes played of "
+                    f"{r.notes_planned} planned")
+    t.add_column("measure")
+    t.add_column("value", justify="right")
+    rows = [
+        ("note F1 (onsets within 50 ms)", f"{r.note_f1_50ms.f1:.3f}"),
+        ("note F1 (within 10 ms)", f"{r.note_f1_10ms.f1:.3f}"),
+        ("frame F1 (RoboPianist's)", f"{r.frame_f1.f1:.3f}"),
+        ("onset error median / p95 / max", f"{r.onset_error_ms['median']:.1f} / {r.onset_error_ms['p95']:.1f} / "
+                                           f"{r.onset_error_ms['max']:.1f} ms"),
+        ("velocity error (MAE)", f"{r.velocity_mae:.2f}"),
+        ("tempo written / played", f"{r.written_tempo:.1f} / {r.played_tempo:.1f} BPM"),
+        ("fastest tempo the hand allows", f"{r.fastest_tempo:.1f} BPM"),
+        ("skipped notes", ", ".join(f"{v} {k}" for k, v in r.skipped.items()) or "none"),
+        ("planning / simulation", f"{r.planning_seconds:.2f} s / {r.simulation_seconds:.2f} s "
+                                  f"({r.realtime_factor:.1f}x real time)"),
+    ]
+    for k, v in rows:
+        t.add_row(k, v)
+    console.print(t)
+    for s in perf.plan.skipped:
+        console.print(f"skipped: {s.reason} (at {s.note.onset:.2f} s)")
+    if perf.plan.tempo_factor > 1.0 + 1e-9 and perf.plan.tempo_mode == "score":
+        console.print(f"slowed down to {r.played_tempo:.1f} BPM ({perf.plan.tempo_factor:.2f}x the written durations): "
+                      "the hand cannot play it faster")
+    if "audio" in perf.info:
+        console.print(f"audio by the {perf.info['audio']}")
+    console.print(f"wrote {', '.join(str(p) for p in perf.files.values())}")
+
+
+@app.command()
+def ports() -> None:
+    """List the MIDI output ports `pianohand play --port` can send to."""
+    try:
+        from pianohand.live import list_ports
+
+        names = list_ports()
+    except PianohandError as exc:
+        _fail(exc)
+    console.print("\n".join(names) if names else "no MIDI output ports")
 
 
 @app.command("train-mdn")
@@ -206,8 +300,10 @@ def train_mdn(
     epochs: int = typer.Option(400, min=1, help="Most epochs (early stopping usually ends sooner)."),
     seed: int = typer.Option(0, help="Seed of the split, initialisation and batches."),
     hand: str = typer.Option("builtin", help="Hand the data must come from: builtin or menagerie."),
+    calibrate: bool = typer.Option(True, help="Simulate the most likely presses and store what they played."),
 ) -> None:
-    """Train the press models (an MDN and a duration regressor per finger) from collected data."""
+    """Train the press models (an MDN and a duration regressor per finger) from collected data,
+    then calibrate them in simulation."""
     import time
 
     try:
@@ -221,12 +317,19 @@ def train_mdn(
                                  "collect data with this hand or pass --hand")
         contents, metrics = train(pressed, TrainSettings(components=components, hidden=hidden, epochs=epochs,
                                                          seed=seed))
+        trained = time.perf_counter() - t0
+        if calibrate:
+            from pianohand.press.calibrate import calibrate_contents
+
+            with _progress() as bar:
+                task = bar.add_task("calibrating", total=None)
+                contents = calibrate_contents(contents, progress=lambda: bar.advance(task))
         save(contents, out)
     except PianohandError as exc:
         _fail(exc)
     except OSError as exc:
         _fail(PianohandError(f"cannot write {out}: {exc.strerror}"))
-    table = Table(title=f"press models ({time.perf_counter() - t0:.1f} s)")
+    table = Table(title=f"press models (trained in {trained:.1f} s, {time.perf_counter() - t0:.1f} s in all)")
     for col in ("finger", "rows", "sounded", "velocity range", "val NLL", "velocity MAE*", "duration median (ms)",
                 "duration p95 (ms)", "epochs"):
         table.add_column(col, justify="right")
@@ -237,6 +340,15 @@ def train_mdn(
     console.print(table)
     console.print("* on held-out presses, judged by a forward model of the data; "
                   "`python scripts/velocity_precision.py` measures it in simulation")
+    if "calibration" in contents:
+        from pianohand.press.calibrate import calibration_summary
+
+        cal = Table(title="calibration: most likely presses simulated")
+        for col in ("finger", "velocities played", "mean |played - asked| over them"):
+            cal.add_column(col, justify="right")
+        for code, r in calibration_summary(contents["calibration"]).items():
+            cal.add_row(code, f"{r['low']}-{r['high']}", f"{r['mae']:.2f}")
+        console.print(cal)
     console.print(f"wrote {out}")
 
 

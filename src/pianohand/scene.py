@@ -122,6 +122,11 @@ class Scene:
         self.key_qpos_adr = model.jnt_qposadr[self.key_joint_ids]
         self.key_site_ids = np.array([self.site_id(key_site_name(n)) for n in notes])
 
+    @classmethod
+    def default(cls, keyboard: str = "full", hand: str = "builtin") -> "Scene":
+        """The standard scene: an 88-key keyboard and the built-in right hand on its mount."""
+        return build_scene(keyboard=keyboard, hand=hand)
+
     # ----------------------------------------------------------------- ids
     def _id(self, kind: mujoco.mjtObj, name: str, what: str) -> int:
         i = mujoco.mj_name2id(self.model, kind, name)
@@ -199,6 +204,27 @@ class Scene:
         ctrl[limited] = np.clip(ctrl[limited], lo[limited], hi[limited])
         return ctrl
 
+    def actuator_map(self, joint_names: "tuple[str, ...] | list[str]") -> tuple[np.ndarray, np.ndarray]:
+        """``(A, c)`` with every position servo's length ``A @ q + c`` for ``q`` the named
+        joints (the rest at their reference positions): exact for joint and fixed-tendon
+        transmissions, the only kinds the hands and mounts use. Velocity feed-forward rows
+        are zero (the simulator fills them from the reference)."""
+        m = self.model
+        d = mujoco.MjData(m)
+        adr = np.array([self.qpos_adr(n) for n in joint_names])
+
+        def lengths(q: np.ndarray) -> np.ndarray:
+            d.qpos[:] = m.qpos0
+            d.qpos[adr] = q
+            mujoco.mj_fwdPosition(m, d)
+            return d.actuator_length.copy()
+
+        c = lengths(np.zeros(adr.size))
+        A = np.stack([lengths(np.eye(adr.size)[k]) - c for k in range(adr.size)], axis=1)
+        vel = list(self.velocity_actuators)
+        A[vel], c[vel] = 0.0, 0.0
+        return A, c
+
     def key_angles(self, data: mujoco.MjData) -> np.ndarray:
         return data.qpos[self.key_qpos_adr].copy()
 
@@ -274,9 +300,9 @@ def build_scene(
     spec.option.timestep = timestep
     spec.option.impratio = 10
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    # Keys at rest sleep (they rest on their top stop) and wake on contact: the step
-    # then costs what the hand costs, not 88 active stop constraints.
-    spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
+    # No sleeping: MuJoCo puts a key to sleep the moment a finger lets go of it at the
+    # bottom of its travel (it was still there), and a sleeping key stays down, its note
+    # stuck on. Pieces simulate a keyboard that spans their notes instead (see `play`).
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     spec.worldbody.add_light(name="top", pos=[0.0, -0.3, 1.5], dir=[0.0, 0.2, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=False)

@@ -154,9 +154,12 @@ class Simulator:
         return out
 
     # ------------------------------------------------------------- driving
-    def track(self, times: np.ndarray, ctrl: np.ndarray, duration: float | None = None) -> Recording:
+    def track(self, times: np.ndarray, ctrl: np.ndarray, duration: float | None = None,
+              frame_rate: float | None = None) -> Recording:
         """Follow ``ctrl`` (T, nu), sampled at ``times`` (T,) relative to now, for ``duration``
-        seconds (default: to the last sample plus nothing). Controls hold their last value."""
+        seconds (default: to the last sample plus nothing). Controls hold their last value.
+        With ``frame_rate``, the recording's ``info['qpos']`` holds the joint positions at
+        that rate (for video)."""
         times = np.asarray(times, dtype=float)
         ctrl = np.asarray(ctrl, dtype=float)
         m, d = self.model, self.data
@@ -174,7 +177,8 @@ class Simulator:
         abs_times = times + start
         events: list[NoteEvent] = []
         sample_every = max(1, int(round(1.0 / (self.control_rate * self.scene.timestep))))
-        keep_t, keep_q = [], []
+        keep_t, keep_q, frames = [], [], []
+        frame_every = max(1, int(round(1.0 / (frame_rate * self.scene.timestep)))) if frame_rate else 0
         state0 = np.empty((1, self._nstate))
         adr = self.scene.key_qpos_adr + self._qpos0
         done = 0
@@ -199,11 +203,18 @@ class Simulator:
             events += self.sensor.feed(t, angles)
             keep_t.append(t[::sample_every])
             keep_q.append(angles[::sample_every])
+            if frame_every:
+                steps = done + 1 + np.arange(n)
+                frames.append(states[steps % frame_every == 0, self._qpos0:self._qpos0 + m.nq])
             done += n
         mujoco.mj_forward(m, d)
         times_out = np.concatenate(keep_t) if keep_t else np.zeros(0)
         angles_out = np.vstack(keep_q) if keep_q else np.zeros((0, self.scene.keyboard.n_keys))
-        return self._recording(events, times_out, angles_out, start)
+        rec = self._recording(events, times_out, angles_out, start)
+        if frame_every:
+            rec.info["qpos"] = np.vstack(frames) if frames else np.zeros((0, m.nq))
+            rec.info["frame_rate"] = 1.0 / (frame_every * self.scene.timestep)
+        return rec
 
     def run(self, controller: Controller, duration: float) -> Recording:
         """Call ``controller(time, data)`` at the control rate for ``duration`` seconds; it
@@ -242,3 +253,30 @@ class Simulator:
     def finish(self) -> list[NoteEvent]:
         """Note-offs for keys still sounding now (call at the end of a performance)."""
         return self.sensor.finish(float(self.data.time))
+
+
+def initial_data(plan, scene: Scene) -> mujoco.MjData:
+    """Scene data at a plan's first pose, at rest, servos holding it."""
+    data = scene.make_data()
+    for k, name in enumerate(plan.joint_names):
+        data.qpos[scene.qpos_adr(name)] = plan.q[0, k]
+    mujoco.mj_forward(scene.model, data)
+    data.ctrl[:] = plan.ctrl[0]
+    for v in scene.velocity_actuators:
+        data.ctrl[v] = 0.0
+    return data
+
+
+def simulate(plan, scene: Scene, frame_rate: float | None = None) -> Recording:
+    """Execute a :class:`~pianohand.plan.Plan` in ``scene`` from its first pose at rest;
+    the recording holds every event the keyboard emitted, notes still sounding at the end
+    closed there. ``info['wall']`` is the wall time it took; with ``frame_rate``,
+    ``info['qpos']`` the joint positions at that rate (for video)."""
+    import time
+
+    sim = Simulator(scene, initial_data(plan, scene))
+    t0 = time.perf_counter()
+    rec = sim.track(plan.times, plan.ctrl, duration=float(plan.times[-1]), frame_rate=frame_rate)
+    rec.events += sim.finish()
+    rec.info["wall"] = time.perf_counter() - t0
+    return rec

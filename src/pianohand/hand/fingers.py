@@ -30,6 +30,11 @@ FINGERS: tuple[Finger, ...] = (
     Finger(4, "rf", "ring"),
     Finger(5, "lf", "little"),
 )
+#: Per finger (by piano number), the (white, black) key it presses every key of that colour
+#: from: its hover pose over the reference key, slid along the keyboard. The white keys are
+#: the five-finger position C4-G4 of the thesis' experiments; the black keys lie beside them.
+REFERENCE_KEYS: dict[int, tuple[int, int]] = {1: (60, 61), 2: (62, 61), 3: (64, 63), 4: (65, 66), 5: (67, 68)}
+
 _LOOKUP: dict[str, Finger] = {}
 for _f in FINGERS:
     for _alias in (str(_f.number), _f.code, _f.name, f"{_f.code}j"):

@@ -127,12 +127,35 @@ class HandIK:
 
     def target(self, finger: "Finger | int | str", note: int, height: float | None = None) -> KeyTarget:
         f = parse_finger(finger)
+        if height is None and f.is_thumb and self.spec.thumb_height is not None:
+            height = self.spec.thumb_height
         return key_target(self.scene.keyboard, self.scene.keyboard_pose, note, self.hand.finger(f).tip_radius,
                           self.spec, height)
 
     def fingertip(self, q: np.ndarray, finger: "Finger | int | str") -> np.ndarray:
         self.configuration.update(q)
         return self.configuration.get_transform_frame_to_world(self.hand.finger(finger).site, "site").translation()
+
+    def slid(self, q: np.ndarray, finger: "Finger | int | str", from_note: int, to_note: int) -> np.ndarray:
+        """``q`` with only the mount's x/y slides moved, so that ``finger`` stands over
+        ``to_note`` exactly as it stood over ``from_note`` (keys of one colour share their
+        shape where a finger hovers): every joint, and so every press from there, is the
+        same relative to its key. A ConfigError if the mount cannot slide that far."""
+        kb = self.scene.keyboard
+        if kb.key(from_note).black != kb.key(to_note).black:
+            raise ConfigError(f"{note_name(from_note)} and {note_name(to_note)} differ in colour: a hover pose "
+                              "slides only between keys of one colour")
+        shift = self.target(finger, to_note).point - self.target(finger, from_note).point
+        out = np.asarray(q, dtype=float).copy()
+        for name, d in zip(self.hand.mount_joints[:2], shift[:2]):
+            j = self.model.joint(name).id
+            a = self.model.jnt_qposadr[j]
+            out[a] += d
+            lo, hi = self.model.jnt_range[j]
+            if not lo - 1e-9 <= out[a] <= hi + 1e-9:
+                raise ConfigError(f"the mount cannot slide to put finger {parse_finger(finger).number} over "
+                                  f"{note_name(to_note)} ({name} {out[a]:.3f} m outside [{lo:.3f}, {hi:.3f}])")
+        return out
 
     def to_scene_qpos(self, q: np.ndarray, data: mujoco.MjData) -> None:
         """Write a kinematic-model configuration into scene data (by joint name)."""

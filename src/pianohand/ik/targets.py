@@ -20,17 +20,21 @@ class HoverSpec:
     keeps presses short). ``white_depth`` / ``black_depth``: along the key from its front
     edge — white keys are targeted on their full-width front part, in front of the black
     keys. ``heading_tolerance``: how far (rad) the distal phalanx may turn away from the
-    key's direction at no cost.
+    key's direction at no cost. ``thumb_height``: the thumb's own height (default
+    ``height``) — its press joint has little travel left once it reaches a key.
     """
 
     height: float = 0.015
     white_depth: float = 0.03
     black_depth: float = 0.035
     heading_tolerance: float = math.radians(15.0)
+    thumb_height: float | None = None
 
     def __post_init__(self) -> None:
-        if not (0.0 <= self.height <= 0.05):
-            raise ConfigError(f"hover height must be in [0, 0.05] m, got {self.height}")
+        for name in ("height", "thumb_height"):
+            h = getattr(self, name)
+            if h is not None and not (0.0 <= h <= 0.05):
+                raise ConfigError(f"hover {name} must be in [0, 0.05] m, got {h}")
         if not (0.005 <= self.white_depth <= 0.05):
             raise ConfigError(f"white_depth must be in [0.005, 0.05] m (the front part), got {self.white_depth}")
         if not (0.005 <= self.black_depth <= 0.09):

@@ -1,7 +1,9 @@
 """Simulated press data (thesis §3.7.1): random single-waypoint presses and what they sounded.
 
-Each attempt starts from the finger's IK hover pose over its key (fingers extended, the
-thumb angled), at rest, with every servo holding. One waypoint is sent to the press joints — J3 and J2 for a finger (J1
+Each attempt starts from the finger's hover pose over its key, at rest, with every servo
+holding: the IK hover pose over the finger's reference key (fingers extended, the thumb
+angled), slid along the keyboard by the mount, so every key of a colour is pressed from
+the same pose relative to it. One waypoint is sent to the press joints — J3 and J2 for a finger (J1
 follows J2 through the coupling, so the J0 tendon target is 2·J2), J4 for the thumb —
 to be reached ``time_from_start`` seconds later. As a joint-trajectory controller with a
 single waypoint does, the reference goes from the current position at rest to the
@@ -27,7 +29,7 @@ import numpy as np
 
 from pianohand import __version__
 from pianohand.errors import ConfigError
-from pianohand.hand.fingers import Finger, parse_finger
+from pianohand.hand.fingers import REFERENCE_KEYS, Finger, parse_finger
 from pianohand.motion.quintic import smoothstep5
 from pianohand.scene import Scene, build_scene
 from pianohand.sim import Simulator
@@ -35,6 +37,7 @@ from pianohand.sim import Simulator
 COLUMNS = ("attempt", "finger", "key", "j2", "j3", "j4", "time_from_start", "velocity", "duration_to_signal", "others")
 HOLD_AFTER = 0.15  # s simulated after the waypoint is reached, for a late note-on
 CHUNK = 0.1  # s simulated between checks for the target's note-on
+FREEZE_AFTER = 0.0  # s after the note-on that a played press's reference stops (later: it slides off)
 CONTROL_DT = 0.002
 
 
@@ -46,7 +49,9 @@ class CollectSettings:
     keys: tuple[int, ...] = (60, 62, 64, 65, 67)
     j2_range: tuple[float, float] = (0.0, math.pi / 2)
     j3_range: tuple[float, float] = (0.0, math.pi / 2)
-    j4_range: tuple[float, float] = (0.0, 1.22173)  # the thumb's THJ4 range
+    # The thumb's THJ4 from its angled hover posture (0.55) to the joint limit: smaller
+    # values lift the thumb instead of pressing.
+    j4_range: tuple[float, float] = (0.55, 1.22173)
     time_range: tuple[float, float] = (0.2, 1.75)
     seed: int = 0
     hand: str = "builtin"
@@ -56,6 +61,9 @@ class CollectSettings:
     white_depth: float = 0.05
     black_depth: float = 0.06
     height: float = 0.015
+    # The thumb hovers lower: its J4 has little travel left once it reaches the key, and
+    # from 15 mm most thumb presses only creep through the velocity switches.
+    thumb_height: float = 0.008
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fingers", tuple(parse_finger(f).code for f in self.fingers))
@@ -70,6 +78,7 @@ class CollectSettings:
 
     def header(self) -> dict[str, str]:
         d = {k: (",".join(map(str, v)) if isinstance(v, tuple) else str(v)) for k, v in asdict(self).items()}
+        d["reference_keys"] = ",".join(f"{parse_finger(f).code}:{w}/{b}" for f, (w, b) in REFERENCE_KEYS.items())
         d["pianohand"] = __version__
         return d
 
@@ -117,21 +126,21 @@ class Presser:
 
     def __post_init__(self) -> None:
         from pianohand.ik import HandIK, HoverSpec
+        from pianohand.ik.poses import PressPoses
 
         self.ik = HandIK(self.scene, HoverSpec(height=self.settings.height, white_depth=self.settings.white_depth,
-                                               black_depth=self.settings.black_depth))
+                                               black_depth=self.settings.black_depth,
+                                               thumb_height=self.settings.thumb_height))
+        self.poses = PressPoses(self.ik)
         self._state_size = mujoco.mj_stateSize(self.scene.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         self.data = mujoco.MjData(self.scene.model)
 
     def hover_state(self, finger: Finger, key: int) -> tuple[np.ndarray, np.ndarray]:
         """Physics state and holding controls with ``finger`` hovering over ``key`` at rest."""
         if (finger, key) not in self._states:
-            # Fingers hover extended, as the thesis collected its presses; the thumb angled.
-            r = self.ik.solve({finger: key}, styles={finger: "angled" if finger.is_thumb else "extended"})
-            if not r.success:
-                raise ConfigError(f"cannot hover finger {finger.number} over {key}: {r.reason}")
+            q = self.poses.hover(finger, key)
             d = self.scene.make_data()
-            self.ik.to_scene_qpos(r.q, d)
+            self.ik.to_scene_qpos(q, d)
             mujoco.mj_forward(self.scene.model, d)
             ctrl = self.scene.hold_ctrl(d)
             d.ctrl[:] = ctrl
@@ -144,27 +153,70 @@ class Presser:
             self._states[(finger, key)] = (state, self.scene.hold_ctrl(d))
         return self._states[(finger, key)]
 
-    def press(self, attempt: PressAttempt) -> PressAttempt:
-        """Simulate one attempt; the attempt with its velocity, delay and stray notes filled in."""
+    def _start(self, attempt: PressAttempt) -> tuple[np.ndarray, list[int], np.ndarray]:
+        """Reset to the attempt's hover state; its holding controls, press actuators and goals."""
         scene, m, d = self.scene, self.scene.model, self.data
         finger = parse_finger(attempt.finger)
         state, ctrl0 = self.hover_state(finger, attempt.key)
         mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         d.ctrl[:] = ctrl0
         mujoco.mj_forward(m, d)
-        parts = scene.hand.finger(finger)
-        acts = [scene.actuator_id(a) for a in parts.press_actuators]
-        goal = [attempt.j4] if finger.is_thumb else [attempt.j3, 2.0 * attempt.j2]
-        T = attempt.time_from_start
-        times = np.arange(0.0, T + CONTROL_DT / 2, CONTROL_DT)
-        if times[-1] < T:
-            times = np.append(times, T)
+        acts = [scene.actuator_id(a) for a in scene.hand.finger(finger).press_actuators]
+        goal = np.array([attempt.j4] if finger.is_thumb else [attempt.j3, 2.0 * attempt.j2])
+        return ctrl0, acts, goal
+
+    @staticmethod
+    def _ramp(ctrl0: np.ndarray, acts: list[int], frm: np.ndarray, to: np.ndarray, T: float,
+              until: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Control-rate reference moving ``acts`` from ``frm`` to ``to`` along the quintic in
+        ``T``, cut off (and held) at ``until`` when given."""
+        end = T if until is None else min(until, T)
+        times = np.arange(0.0, end + CONTROL_DT / 2, CONTROL_DT)
+        if times[-1] < end:
+            times = np.append(times, end)
         ctrl = np.tile(ctrl0, (times.size, 1))
         s = smoothstep5(times / T)
-        for a, g in zip(acts, goal):
-            ctrl[:, a] = ctrl0[a] + s * (g - ctrl0[a])
-        sim = Simulator(scene, d)
-        start = float(d.time)
+        ctrl[:, acts] = frm + s[:, None] * (to - frm)
+        return times, ctrl
+
+    def press_cycle(self, attempt: PressAttempt, hold: float, lift: float, freeze: float = FREEZE_AFTER
+                    ) -> tuple[PressAttempt, float]:
+        """Press, hold, lift — as a performance plays a note. The press runs as in
+        :meth:`press` until ``freeze`` s after its note-on (found by a first :meth:`press`),
+        where the reference stops, so the fingertip rests on the pressed key instead of
+        sweeping on and off its front; it is held ``hold`` s, then lifted back to the hover
+        pose along the quintic in ``lift`` s. Returns the attempt (velocity and delay filled
+        in; velocity 0 if the key did not stay down through the hold) and the time from
+        the lift's start to the note-off (NaN: none)."""
+        first = self.press(attempt)
+        if first.velocity == 0:
+            return first, float("nan")
+        ctrl0, acts, goal = self._start(attempt)
+        T = attempt.time_from_start
+        sim = Simulator(self.scene, self.data)
+        start = float(self.data.time)
+        times, ctrl = self._ramp(ctrl0, acts, ctrl0[acts], goal, T, until=first.duration_to_signal + freeze)
+        events = list(sim.track(times, ctrl, duration=times[-1] + hold).events)
+        lift_start = float(self.data.time)
+        frozen = ctrl[-1, acts]
+        times, ctrl = self._ramp(ctrl0, acts, frozen, ctrl0[acts], lift)
+        events += sim.track(times, ctrl, duration=lift + HOLD_AFTER).events
+        mine = [e for e in events if e.note == attempt.key]
+        others = len({e.note for e in events if e.on and e.note != attempt.key})
+        held = (len(mine) >= 2 and mine[0].on and not mine[1].on and mine[1].time >= lift_start
+                and not any(e.on for e in mine[1:]))
+        if not held:
+            return PressAttempt(**{**asdict(attempt), "others": others}), float("nan")
+        done = PressAttempt(**{**asdict(attempt), "velocity": int(mine[0].velocity),
+                               "duration_to_signal": float(mine[0].time - start), "others": others})
+        return done, float(mine[1].time - lift_start)
+
+    def press(self, attempt: PressAttempt) -> PressAttempt:
+        """Simulate one attempt; the attempt with its velocity, delay and stray notes filled in."""
+        ctrl0, acts, goal = self._start(attempt)
+        times, ctrl = self._ramp(ctrl0, acts, ctrl0[acts], goal, attempt.time_from_start)
+        sim = Simulator(self.scene, self.data)
+        start = float(self.data.time)
         ons = []
         # In chunks, stopping once the target key has sounded (the rest cannot change it).
         step = int(round(CHUNK / CONTROL_DT))

@@ -29,7 +29,7 @@ from pianohand.press.duration import DurationMLP
 from pianohand.press.mdn import MDN, most_likely, nll
 
 FORMAT = "pianohand-press-model"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: the duration regressor predicts delay / time_from_start
 MIN_SOUNDED = 40  # rows a finger needs before it gets a model
 
 
@@ -58,6 +58,7 @@ class TrainSettings:
     lr: float = 3e-3
     validation: float = 0.15
     seed: int = 0
+    duration_ensemble: int = 5  # duration MLPs averaged
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,11 @@ class PressParams:
     time_from_start: float
     velocity: int  # the velocity asked for, after clamping to the finger's range
     clamped: bool
+    # From the model's calibration (NaN/0 without one): seconds from the command to the
+    # note-on, from the lift to the note-off, and the velocity this press played.
+    delay: float = math.nan
+    release: float = math.nan
+    expected_velocity: int = 0
 
 
 def _norm(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -92,9 +98,11 @@ def _norm(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _fit(model: torch.nn.Module, loss_fn, x: torch.Tensor, y: torch.Tensor, xv: torch.Tensor, yv: torch.Tensor,
-         st: TrainSettings, gen: torch.Generator) -> tuple[float, int]:
-    """Adam with minibatches and early stopping on the validation loss; keeps the best weights."""
+         st: TrainSettings, gen: torch.Generator, decay: bool = False) -> tuple[float, int]:
+    """Adam with minibatches and early stopping on the validation loss; keeps the best
+    weights. ``decay`` halves the learning rate when the validation loss stalls."""
     opt = torch.optim.Adam(model.parameters(), lr=st.lr)
+    sched = torch.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=0.5, patience=20) if decay else None
     best, best_state, since, epoch = math.inf, None, 0, 0
     for epoch in range(1, st.epochs + 1):
         perm = torch.randperm(x.shape[0], generator=gen)
@@ -106,6 +114,8 @@ def _fit(model: torch.nn.Module, loss_fn, x: torch.Tensor, y: torch.Tensor, xv: 
             opt.step()
         with torch.no_grad():
             val = float(loss_fn(model, xv, yv))
+        if sched is not None:
+            sched.step(val)
         if val < best - 1e-5:
             best, since = val, 0
             best_state = {k: v.detach().clone() for k, v in model.state_dict().items()}
@@ -134,21 +144,33 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         params = data.params(code)[(data.velocity[m] > 0)]
         vel = data.velocity[sounded].astype(float)[:, None]
         dur = data.duration[sounded]
+        # The regressor predicts the delay as a fraction of time_from_start: the key is
+        # reached at a point of the quintic that the joint targets decide, a far smoother
+        # function of the parameters than the delay itself.
+        frac = dur / params[:, -1]
         rng = np.random.default_rng([settings.seed, parse_finger(code).number])
         order = rng.permutation(n)
         n_val = max(8, int(round(settings.validation * n)))
         val, tr = order[:n_val], order[n_val:]
         xm, xs = _norm(vel[tr])
         ym, ys = _norm(params[tr])
-        dm, ds = _norm(dur[tr][:, None])
+        dm, ds = _norm(frac[tr][:, None])
         t = lambda a: torch.tensor(a, dtype=torch.float32)  # noqa: E731
         X, Y = t((vel - xm) / xs), t((params - ym) / ys)
-        D = t(((dur[:, None] - dm) / ds)[:, 0])
+        D = t(((frac[:, None] - dm) / ds)[:, 0])
         gen = torch.Generator().manual_seed(settings.seed * 7919 + parse_finger(code).number)
         mdn = MDN(1, params.shape[1], settings.hidden, settings.components, settings.layers)
         val_nll, ep = _fit(mdn, lambda mod, a, b: nll(mod(a), b), X[tr], Y[tr], X[val], Y[val], settings, gen)
-        dur_net = DurationMLP(params.shape[1])
-        _fit(dur_net, lambda mod, a, b: ((mod(a) - b) ** 2).mean(), Y[tr], D[tr], Y[val], D[val], settings, gen)
+        # The delay: an ensemble of the thesis' MLP, averaged (it halves the spread of
+        # single fits); Huber loss, so the few presses that creep through the switches do
+        # not pull the fit for all the others.
+        dur_nets = []
+        for k in range(settings.duration_ensemble):
+            torch.manual_seed(settings.seed * 104729 + 31 * parse_finger(code).number + k)
+            net = DurationMLP(params.shape[1])
+            _fit(net, lambda mod, a, b: torch.nn.functional.huber_loss(mod(a), b, delta=0.5), Y[tr], D[tr], Y[val],
+                 D[val], settings, gen, decay=True)
+            dur_nets.append(net.eval())
         # A forward model (parameters -> velocity) judges the MDN's presses on held-out targets.
         fwd = DurationMLP(params.shape[1])
         V = t(((vel - xm) / xs)[:, 0])
@@ -156,7 +178,7 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         with torch.no_grad():
             ml = most_likely(mdn(X[val]))
             v_hat = fwd(ml).numpy() * xs[0] + xm[0]
-            d_hat = dur_net(Y[val]).numpy() * ds[0] + dm[0]
+            d_hat = (torch.stack([net(Y[val]) for net in dur_nets]).mean(0).numpy() * ds[0] + dm[0]) * params[val, -1]
         err_ms = np.abs(d_hat - dur[val]) * 1e3
         lo, hi = (int(round(v)) for v in np.percentile(vel[:, 0], [1, 99]))
         metrics.append(FingerMetrics(code, int(m.sum()), n, (lo, hi), val_nll, float(np.mean(np.abs(v_hat - vel[val, 0]))),
@@ -164,7 +186,7 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         out_fingers[code] = {
             "params": ["j4", "time_from_start"] if parse_finger(code).is_thumb else ["j2", "j3", "time_from_start"],
             "mdn_config": mdn.config(), "mdn_state": mdn.state_dict(),
-            "duration_config": dur_net.config(), "duration_state": dur_net.state_dict(),
+            "duration_config": dur_nets[0].config(), "duration_states": [net.state_dict() for net in dur_nets],
             "x_norm": [float(xm[0]), float(xs[0])], "y_norm": [ym.tolist(), ys.tolist()],
             "d_norm": [float(dm[0]), float(ds[0])], "velocity_range": [lo, hi], "rows": int(m.sum()), "sounded": n,
         }
@@ -196,9 +218,12 @@ class PressModel:
         for code, f in contents["fingers"].items():
             mdn = MDN(**f["mdn_config"])
             mdn.load_state_dict(f["mdn_state"])
-            dur = DurationMLP(**f["duration_config"])
-            dur.load_state_dict(f["duration_state"])
-            self._mdn[code], self._dur[code] = mdn.eval(), dur.eval()
+            nets = []
+            for state in f["duration_states"]:
+                net = DurationMLP(**f["duration_config"])
+                net.load_state_dict(state)
+                nets.append(net.eval())
+            self._mdn[code], self._dur[code] = mdn.eval(), nets
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -247,17 +272,25 @@ class PressModel:
             raise ConfigError(f"the press model has no finger {code} (it has {', '.join(self.fingers)})")
         return code, self.contents["fingers"][code]
 
-    def velocity_range(self, finger) -> tuple[int, int]:
-        """The velocities this finger reached in the training data (1st-99th percentile)."""
-        _, f = self._finger(finger)
+    @property
+    def calibration(self) -> dict | None:
+        """What the most-likely presses played in simulation (see :mod:`pianohand.press.calibrate`)."""
+        return self.contents.get("calibration")
+
+    def velocity_range(self, finger, calibrated: bool = True) -> tuple[int, int]:
+        """The velocities this finger plays: those its calibrated presses played, or
+        without a calibration the 1st-99th percentile of the training data."""
+        code, f = self._finger(finger)
+        if calibrated and self.calibration:
+            from pianohand.press.calibrate import played_range
+
+            r = played_range(self.calibration, code)
+            if r is not None:
+                return r
         lo, hi = f["velocity_range"]
         return int(lo), int(hi)
 
-    def press_params(self, finger, velocity: float) -> PressParams:
-        """The most likely press for ``velocity`` (clamped to the finger's range)."""
-        code, f = self._finger(finger)
-        lo, hi = self.velocity_range(code)
-        v = float(min(max(velocity, lo), hi))
+    def _most_likely(self, code: str, f: dict, v: float) -> dict[str, float]:
         xm, xs = f["x_norm"]
         with torch.no_grad():
             y = most_likely(self._mdn[code](torch.tensor([[(v - xm) / xs]], dtype=torch.float32)))[0].numpy()
@@ -271,8 +304,30 @@ class PressModel:
                 lo_hi = [float(x) for x in head.get(key, "").split(",") if x.strip()]
                 if len(lo_hi) == 2:
                     p[name] = min(max(p[name], lo_hi[0]), lo_hi[1])
+        p["time_from_start"] = max(p["time_from_start"], 0.05)
+        return p
+
+    def press_params(self, finger, velocity: float, calibrated: bool = True) -> PressParams:
+        """The press for ``velocity`` (clamped to the finger's range): with a calibration,
+        the most likely press of the MDN input whose press played closest to it, with that
+        press's measured delays; otherwise the MDN's most likely press for ``velocity``."""
+        code, f = self._finger(finger)
+        lo, hi = self.velocity_range(code, calibrated)
+        v = float(min(max(velocity, lo), hi))
+        extra = {}
+        v_in = v
+        if calibrated and self.calibration:
+            from pianohand.press.calibrate import choose
+
+            k = choose(self.calibration, code, v)
+            if k is not None:
+                rows = self.calibration["fingers"][code]
+                v_in = float(rows["input"][k])
+                extra = {"delay": float(rows["delay"][k]), "release": float(rows["release"][k]),
+                         "expected_velocity": int(rows["played"][k])}
+        p = self._most_likely(code, f, v_in)
         return PressParams(code, float(p.get("j2", 0.0)), float(p.get("j3", 0.0)), float(p.get("j4", 0.0)),
-                           float(max(p["time_from_start"], 0.05)), int(round(v)), v != velocity)
+                           float(p["time_from_start"]), int(round(v)), v != velocity, **extra)
 
     def hit_delay(self, finger, params: PressParams) -> float:
         """Seconds from the press command until the key sounds."""
@@ -280,9 +335,10 @@ class PressModel:
         x = np.array([getattr(params, k) for k in f["params"]])
         ym, ys = (np.asarray(a) for a in f["y_norm"])
         with torch.no_grad():
-            d = self._dur[code](torch.tensor(((x - ym) / ys)[None], dtype=torch.float32)).item()
+            xt = torch.tensor(((x - ym) / ys)[None], dtype=torch.float32)
+            d = float(torch.stack([net(xt) for net in self._dur[code]]).mean())
         dm, ds = f["d_norm"]
-        return float(d * ds + dm)
+        return float((d * ds + dm) * params.time_from_start)
 
 
 def default_model_path(hand: str = "builtin") -> Path:

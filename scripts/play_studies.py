@@ -1,0 +1,97 @@
+"""The play issue's measurements on the bundled songs (run scripts/make_songs.py first).
+
+* Alle meine Entchen at its written tempo (F1, onset and velocity errors) and the
+  highest tempo at which F1 stays 1.0 (from --tempo max down in 5 BPM steps);
+* the C-major scale, the chord study and the legato/staccato study at their tempi, with
+  the legato overlaps and the staccato releases measured against the score;
+* the D4-E4 trill with fingers 2 and 3: the shortest inter-onset interval at which F1
+  stays >= 0.95 (planned strictly, so the interval is the one asked for).
+
+Usage: python scripts/play_studies.py
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from pianohand.evaluate import evaluate
+from pianohand.plan import Planner, TempoError
+from pianohand.scene import build_scene
+from pianohand.score import load_score
+from pianohand.sim import simulate
+
+SONGS = Path(__file__).resolve().parents[1] / "assets" / "songs"
+
+
+def run(planner, score, **kw):
+    plan = planner.plan(score, **kw)
+    rec = simulate(plan, planner.scene)
+    return plan, rec, evaluate(plan, rec)
+
+
+def line(name, plan, r):
+    o = r.onset_error_ms
+    print(f"{name:34} F1 {r.note_f1_50ms.f1:.3f} (10 ms: {r.note_f1_10ms.f1:.3f})  onset err median {o['median']:.1f} "
+          f"p95 {o['p95']:.1f} max {o['max']:.1f} ms  velocity MAE {r.velocity_mae:.2f}  "
+          f"tempo {plan.played_tempo:.1f}/{plan.written_tempo:.0f} BPM  skipped {len(plan.skipped)}")
+
+
+def main() -> None:
+    scene = build_scene(keyboard="48-84")
+    planner = Planner(scene)
+    ame = load_score(SONGS / "alle_meine_entchen.mid")
+    plan, rec, r = run(planner, ame)
+    line("Alle meine Entchen (score tempo)", plan, r)
+    fastest = planner.plan(ame, tempo="max")
+    bpm = fastest.played_tempo
+    while bpm > 20:
+        plan, rec, r = run(planner, ame, tempo=bpm)
+        if r.note_f1_50ms.f1 == 1.0:
+            break
+        bpm -= 5.0
+    line(f"Alle meine Entchen at {bpm:.1f} BPM", plan, r)
+    print(f"  highest tempo with F1 = 1.0: {bpm:.1f} BPM (the hand's fastest plan: {fastest.played_tempo:.1f} BPM; "
+          "thesis ~85 BPM)")
+
+    for name in ("c_major_scale", "chord_study", "legato_staccato"):
+        score = load_score(SONGS / f"{name}.mid")
+        plan, rec, r = run(planner, score)
+        line(name, plan, r)
+        if name == "legato_staccato":
+            played = rec.notes_played()
+            matched = {ri: ei for ri, ei, _, _ in r.matches}
+            ref = plan.notes
+            for k in range(4):  # the legato half: each note should reach the next one's onset
+                a, b = matched.get(k), matched.get(k + 1)
+                if a is not None and b is not None:
+                    print(f"  legato {k}->{k + 1}: overlap {(played[a][1] - played[b][0]) * 1e3:+.1f} ms "
+                          f"(written {(ref[k].offset - ref[k + 1].onset) * 1e3:+.1f} ms)")
+            errs = [played[matched[k]][1] - ref[k].offset for k in range(5, 10) if k in matched]
+            print(f"  staccato releases vs written: {', '.join(f'{e * 1e3:+.1f}' for e in errs)} ms")
+
+    trill = load_score(SONGS / "trill.mid")
+    base = trill.notes[1].onset - trill.notes[0].onset
+    best = None
+    for ioi in (0.3, 0.25, 0.2, 0.18, 0.16, 0.15, 0.14, 0.13, 0.12, 0.11, 0.1, 0.09, 0.08):
+        k = ioi / base
+        score = trill.with_notes([replace(n, onset=n.onset * k, offset=n.onset * k + 0.8 * ioi) for n in trill.notes])
+        score = replace(score, skipped=())
+        try:
+            plan, rec, r = run(planner, score, strict=True)
+        except TempoError:
+            print(f"  trill {ioi * 1e3:.0f} ms: too fast for the plan")
+            break
+        iois = np.diff([x[0] for x in rec.notes_played()])
+        print(f"  trill {ioi * 1e3:.0f} ms: F1 {r.note_f1_50ms.f1:.3f}, played IOI median {np.median(iois) * 1e3:.1f} ms")
+        if r.note_f1_50ms.f1 >= 0.95:
+            best = ioi
+        else:
+            break
+    print(f"  shortest trill interval with F1 >= 0.95: {best * 1e3 if best else float('nan'):.0f} ms (thesis ~300 ms)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,161 @@
+"""How well a performance played its plan: note and frame F1, onset, offset and velocity errors.
+
+Notes are matched with ``mir_eval.transcription`` (onsets within a tolerance, same
+pitch, offsets ignored); RoboPianist's frame-level key F1 is computed beside it for
+comparison. The reference is the plan's notes: the score at the tempo the plan plays.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections import Counter
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from pianohand.plan import Plan
+from pianohand.sim import Recording
+
+VELOCITY_BINS = ((1, 20), (21, 40), (41, 60), (61, 80), (81, 100), (101, 127))
+FRAME_RATE = 100.0  # Hz, for the frame-level F1
+
+
+@dataclass(frozen=True)
+class NoteScores:
+    precision: float
+    recall: float
+    f1: float
+
+
+@dataclass
+class Report:
+    """Everything :func:`evaluate` measured; ``to_dict`` gives plain JSON-ready data."""
+
+    notes_planned: int
+    notes_played: int
+    note_f1_50ms: NoteScores
+    note_f1_10ms: NoteScores
+    frame_f1: NoteScores
+    onset_error_ms: dict  # median, p95, max of |played - planned| over matched notes
+    offset_error_ms: dict
+    velocity_mae: float
+    velocity_mae_by_bin: dict
+    written_tempo: float
+    played_tempo: float
+    tempo_factor: float
+    fastest_tempo: float
+    skipped: dict  # reason kind -> count
+    skipped_notes: list
+    adjustments: list
+    planning_seconds: float
+    simulation_seconds: float
+    simulated_seconds: float
+    matches: list = field(default_factory=list)  # (planned index, played index, onset error s, velocity error)
+
+    @property
+    def realtime_factor(self) -> float:
+        return self.simulated_seconds / self.simulation_seconds if self.simulation_seconds > 0 else float("nan")
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["realtime_factor"] = self.realtime_factor
+        return d
+
+
+def _hz(pitches) -> np.ndarray:
+    return 440.0 * 2.0 ** ((np.asarray(pitches, dtype=float) - 69.0) / 12.0)
+
+
+def _intervals(notes) -> tuple[np.ndarray, np.ndarray]:
+    if not notes:
+        return np.zeros((0, 2)), np.zeros(0)
+    arr = np.array([[on, max(off, on + 1e-3)] for on, off, _, _ in notes], dtype=float)
+    return arr, _hz([p for _, _, p, _ in notes])
+
+
+def note_scores(reference, estimate, onset_tolerance: float) -> NoteScores:
+    """mir_eval's onset-only note precision, recall and F1 (offsets ignored)."""
+    import mir_eval
+
+    ref_i, ref_p = _intervals(reference)
+    est_i, est_p = _intervals(estimate)
+    if not len(ref_i) and not len(est_i):
+        return NoteScores(1.0, 1.0, 1.0)
+    if not len(ref_i) or not len(est_i):
+        return NoteScores(0.0, 0.0, 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        p, r, f, _ = mir_eval.transcription.precision_recall_f1_overlap(
+            ref_i, ref_p, est_i, est_p, onset_tolerance=onset_tolerance, offset_ratio=None)
+    return NoteScores(float(p), float(r), float(f))
+
+
+def frame_scores(reference, estimate, rate: float = FRAME_RATE) -> NoteScores:
+    """RoboPianist's measure: every (frame, key) counts, pressed or not, against the target."""
+    end = max([off for _, off, _, _ in reference] + [off for _, off, _, _ in estimate] + [0.0])
+    n = int(np.ceil(end * rate)) + 1
+    ref, est = np.zeros((n, 128), bool), np.zeros((n, 128), bool)
+    for grid, notes in ((ref, reference), (est, estimate)):
+        for on, off, pitch, _ in notes:
+            grid[int(round(on * rate)):int(round(off * rate)), pitch] = True
+    tp = int(np.sum(ref & est))
+    p = tp / max(int(est.sum()), 1)
+    r = tp / max(int(ref.sum()), 1)
+    return NoteScores(p, r, 0.0 if p + r == 0 else 2 * p * r / (p + r))
+
+
+def _stats_ms(values) -> dict:
+    a = np.abs(np.asarray(values, dtype=float)) * 1e3
+    if not a.size:
+        return {"median": float("nan"), "p95": float("nan"), "max": float("nan"), "n": 0}
+    return {"median": float(np.median(a)), "p95": float(np.percentile(a, 95)), "max": float(a.max()), "n": int(a.size)}
+
+
+def _skip_kind(reason: str) -> str:
+    for key, kind in (("outside the keyboard", "outside the keyboard"), ("more notes than fingers", "more notes than fingers"),
+                      ("unreachable", "unreachable"), ("wider than", "span too wide"), ("already sounding", "duplicate")):
+        if key in reason:
+            return kind
+    return "other"
+
+
+def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) -> Report:
+    """Compare what the keyboard emitted with what the plan expected."""
+    import mir_eval
+
+    reference = plan.expected()
+    played = recording.notes_played()
+    ref_i, ref_p = _intervals(reference)
+    est_i, est_p = _intervals(played)
+    matches = []
+    if len(ref_i) and len(est_i):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            pairs = mir_eval.transcription.match_notes(ref_i, ref_p, est_i, est_p,
+                                                       onset_tolerance=onset_tolerance, offset_ratio=None)
+        for ri, ei in sorted(pairs):
+            matches.append((int(ri), int(ei), played[ei][0] - reference[ri][0], played[ei][3] - reference[ri][3]))
+    onset_err = [m[2] for m in matches]
+    offset_err = [played[ei][1] - reference[ri][1] for ri, ei, _, _ in matches]
+    vel_err = [abs(m[3]) for m in matches]
+    by_bin = {}
+    for lo, hi in VELOCITY_BINS:
+        sel = [abs(m[3]) for m in matches if lo <= reference[m[0]][3] <= hi]
+        if sel:
+            by_bin[f"{lo}-{hi}"] = {"mae": float(np.mean(sel)), "n": len(sel)}
+    kinds = Counter(_skip_kind(s.reason) for s in plan.skipped)
+    return Report(
+        notes_planned=len(reference), notes_played=len(played),
+        note_f1_50ms=note_scores(reference, played, onset_tolerance),
+        note_f1_10ms=note_scores(reference, played, 0.01),
+        frame_f1=frame_scores(reference, played),
+        onset_error_ms=_stats_ms(onset_err), offset_error_ms=_stats_ms(offset_err),
+        velocity_mae=float(np.mean(vel_err)) if vel_err else float("nan"), velocity_mae_by_bin=by_bin,
+        written_tempo=plan.written_tempo, played_tempo=plan.played_tempo, tempo_factor=plan.tempo_factor,
+        fastest_tempo=plan.written_tempo / plan.fastest_factor,
+        skipped=dict(kinds), skipped_notes=[{"onset": s.note.onset, "pitch": s.note.pitch, "reason": s.reason}
+                                            for s in plan.skipped],
+        adjustments=list(plan.adjustments), planning_seconds=plan.planning_seconds,
+        simulation_seconds=float(recording.info.get("wall", 0.0)), simulated_seconds=recording.duration,
+        matches=matches,
+    )

@@ -1,0 +1,207 @@
+"""Playing a file end to end: load, plan, simulate, evaluate, write the results.
+
+:func:`play` is what ``pianohand play`` runs; notebooks may call it too, or the stages it
+chains (``load_score``, :class:`~pianohand.plan.Planner`, :func:`~pianohand.sim.simulate`,
+:func:`~pianohand.evaluate.evaluate`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pianohand.errors import ConfigError
+from pianohand.evaluate import Report, evaluate
+from pianohand.fileio import atomic_open
+from pianohand.keyboard.notes import note_name
+from pianohand.plan import Plan, Planner
+from pianohand.score.score import Score, fit_to_range, load_score
+from pianohand.sim import Recording, simulate
+
+DEFAULT_SONG = Path(__file__).resolve().parents[2] / "assets" / "songs" / "alle_meine_entchen.mid"
+KEYBOARD_MARGIN = 12  # semitones simulated beyond a piece's lowest and highest notes
+LOWEST, HIGHEST = 21, 108  # the 88-key piano
+
+
+@dataclass(frozen=True)
+class PlayOptions:
+    tempo: "str | float" = "score"
+    strict: bool = False
+    track: "int | str | None" = None
+    channel: int | None = None
+    transpose: int = 0
+    fit: bool = False
+    fingering: str | None = None
+    model: str | None = None
+    hand: str = "builtin"
+    keyboard: str = "auto"  # or a preset / range
+    force: bool = False
+    plot: str | None = None  # piano-roll PNG
+    audio: str | None = None  # WAV
+    video: str | None = None  # MP4
+    port: str | None = None  # live MIDI output port
+    view: bool = False  # replay in the interactive viewer
+    video_fps: float = 30.0
+
+
+@dataclass
+class Performance:
+    score: Score
+    plan: Plan
+    recording: Recording
+    report: Report
+    files: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+
+
+def keyboard_for(score: Score, margin: int = KEYBOARD_MARGIN) -> str:
+    """The key range to simulate for ``score``: its notes and ``margin`` semitones either
+    side, within the 88 keys (keys the hand cannot come near need no simulating)."""
+    pitches = [n.pitch for n in score.notes if LOWEST <= n.pitch <= HIGHEST]
+    if not pitches:
+        return f"{LOWEST}-{HIGHEST}"
+    return f"{max(LOWEST, min(pitches) - margin)}-{min(HIGHEST, max(pitches) + margin)}"
+
+
+def default_out(song: Path) -> Path:
+    return Path("pianohand-out") / song.stem
+
+
+def play(song: str | Path | None = None, out: str | Path | None = None, options: PlayOptions = PlayOptions(),
+         progress=None) -> Performance:
+    """Play ``song`` (default: the bundled Alle meine Entchen) and write ``played.mid``
+    and ``report.json`` (and the piano roll, if asked) into ``out``. Existing outputs
+    are refused unless ``options.force``; every file is written atomically."""
+    from pianohand.press.model import PressModel
+    from pianohand.scene import build_scene
+
+    song = Path(song) if song is not None else DEFAULT_SONG
+    out = Path(out) if out is not None else default_out(song)
+    targets = {"midi": out / "played.mid", "report": out / "report.json"}
+    for key in ("plot", "audio", "video"):
+        if getattr(options, key):
+            targets[key] = Path(getattr(options, key))
+    existing = [p for p in targets.values() if p.exists()]
+    if existing and not options.force:
+        raise ConfigError(f"{existing[0]} exists: pass --force to overwrite it, or choose another --out")
+    score = load_score(song, track=options.track, channel=options.channel, transpose=options.transpose,
+                       fingering=options.fingering)
+    if options.fit:
+        score = fit_to_range(score, LOWEST, HIGHEST, fit=True)
+    keyboard = keyboard_for(score) if options.keyboard == "auto" else options.keyboard
+    scene = build_scene(keyboard=keyboard, hand=options.hand)
+    model = PressModel.load(options.model, hand=options.hand) if options.model else PressModel.default(options.hand)
+    plan = Planner(scene, model).plan(score, tempo=options.tempo, strict=options.strict)
+    if options.port:
+        from pianohand.live import play_live
+
+        recording = play_live(plan, scene, options.port)
+    else:
+        frames = options.video_fps if options.video else (60.0 if options.view else None)
+        recording = simulate(plan, scene, frame_rate=frames)
+    report = evaluate(plan, recording)
+    perf = Performance(score, plan, recording, report, targets)
+    recording.save_midi(targets["midi"])
+    write_report(perf, targets["report"], song, options, keyboard)
+    if options.plot:
+        plot_roll(plan, recording, targets["plot"])
+    if options.audio:
+        from pianohand.render import render_audio
+
+        perf.info["audio"] = render_audio(recording, targets["audio"])
+    if options.video and "qpos" in recording.info:
+        from pianohand.render import render_video
+
+        render_video(scene, recording.info["qpos"], recording.info["frame_rate"], targets["video"],
+                     progress=progress(len(recording.info["qpos"])) if progress else None)
+    if options.view:
+        view(scene, recording)
+    return perf
+
+
+def view(scene, recording) -> None:
+    """Replay a recording's frames in MuJoCo's interactive viewer, in real time."""
+    import os
+    import time
+
+    import mujoco
+
+    if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        raise ConfigError("--view needs a display (none found): use --video out.mp4 instead")
+    import mujoco.viewer
+
+    data = mujoco.MjData(scene.model)
+    qpos, rate = recording.info.get("qpos"), recording.info.get("frame_rate", 60.0)
+    if qpos is None:
+        raise ConfigError("the recording has no frames to show")
+    with mujoco.viewer.launch_passive(scene.model, data) as v:
+        t0 = time.perf_counter()
+        for k, q in enumerate(qpos):
+            if not v.is_running():
+                break
+            data.qpos[:] = q
+            mujoco.mj_forward(scene.model, data)
+            v.sync()
+            time.sleep(max(0.0, t0 + k / rate - time.perf_counter()))
+
+
+def _clean(x):
+    if isinstance(x, float):
+        return None if not math.isfinite(x) else round(x, 6)
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    return x
+
+
+def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions, keyboard: str) -> None:
+    """``report.json``: the metrics, the settings, every planned and played note."""
+    from pianohand import __version__
+
+    plan, rec = perf.plan, perf.recording
+    data = {
+        "song": str(song), "pianohand": __version__, "keyboard": keyboard, "hand": options.hand,
+        "tempo_mode": plan.tempo_mode, "strict": options.strict,
+        "metrics": perf.report.to_dict(),
+        "planned": [{"onset": n.onset, "offset": n.offset, "pitch": n.note.pitch, "name": note_name(n.note.pitch),
+                     "finger": n.note.finger, "velocity": n.note.velocity, "press_start": n.press_start,
+                     "time_from_start": n.params.time_from_start, "shortened": n.shortened} for n in plan.notes],
+        "played": [{"onset": a, "offset": b, "pitch": p, "velocity": v} for a, b, p, v in rec.notes_played()],
+    }
+    data["metrics"].pop("matches", None)
+    with atomic_open(path, "w") as fh:
+        json.dump(_clean(data), fh, indent=1)
+        fh.write("\n")
+
+
+def plot_roll(plan: Plan, recording: Recording, path: str | Path) -> None:
+    """Target (outlined) and played (filled, shaded by velocity) piano roll, as thesis
+    Fig. 4.13-4.15."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    fig, ax = plt.subplots(figsize=(10, 4))
+    cmap = plt.get_cmap("viridis")
+    for on, off, p, v in plan.expected():
+        ax.add_patch(Rectangle((on, p - 0.45), off - on, 0.9, fill=False, edgecolor="0.3", lw=1.0))
+    for on, off, p, v in recording.notes_played():
+        ax.add_patch(Rectangle((on, p - 0.3), off - on, 0.6, color=cmap(v / 127), alpha=0.85))
+    pitches = [p for _, _, p, _ in plan.expected()] + [p for _, _, p, _ in recording.notes_played()]
+    ax.set_xlim(0, max(plan.duration, recording.duration))
+    ax.set_ylim(min(pitches) - 2, max(pitches) + 2)
+    ax.set_yticks(sorted(set(pitches)), [note_name(p) for p in sorted(set(pitches))])
+    ax.set_xlabel("time (s)")
+    ax.set_title(f"{plan.info.get('score', '')}: planned (outline) and played (fill, colour = velocity) "
+                 f"at {plan.played_tempo:.0f} BPM", fontsize=9)
+    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, 127))
+    fig.colorbar(sm, ax=ax, label="MIDI velocity")
+    fig.tight_layout()
+    with atomic_open(path, "wb") as fh:
+        fig.savefig(fh, format="png", dpi=110)
+    plt.close(fig)

@@ -1,0 +1,462 @@
+"""Planning a performance: fingered notes → one joint reference for every actuator.
+
+For each chord (notes whose onsets coincide) the hand takes a hover pose — for one note
+the pressing finger's press pose (:mod:`pianohand.ik.poses`), for several an IK solve
+with all of them over their keys — and moves there from the previous pose with the
+synchronized PTP planner; a long move lifts the hand over the keys on the way, its three
+parts blended so that it does not stop. Fingers still holding a key (legato) keep their
+joints through the move when the hand shifts little. Each note's press comes from the
+:class:`~pianohand.press.model.PressModel` for its velocity and starts its delay before
+the onset, so that the note-on lands on it; the press reference stops at the note-on, is
+held to the note's offset (less the release delay, so the note-off lands on the offset)
+and lifts back along a quintic.
+
+Tempo: the score's onsets are scaled by one factor λ for the whole piece (thesis
+eq. 3.5-3.6: the shortest whole note every segment fits into). ``tempo="score"`` plays
+as written when the hand is fast enough, and otherwise slows down just enough;
+``"max"`` plays as fast as the hand can; a number plays at that many BPM if it can.
+``strict`` fails instead of slowing down.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pianohand.errors import ConfigError, PianohandError
+from pianohand.hand.fingers import parse_finger
+from pianohand.hand.limits import hand_joint_limits
+from pianohand.ik import HandIK, HoverSpec
+from pianohand.ik.poses import PressPoses
+from pianohand.keyboard.notes import note_name
+from pianohand.motion.blend import BlendWarning, blend
+from pianohand.motion.limits import JointLimits
+from pianohand.motion.ptp import ptp
+from pianohand.motion.quintic import smoothstep5
+from pianohand.motion.timing import whole_note_length
+from pianohand.motion.trajectory import JointTrajectory
+from pianohand.press.calibrate import HOVER_KEYS, LIFT_TIME
+from pianohand.press.collect import FREEZE_AFTER
+from pianohand.press.model import PressModel, PressParams
+from pianohand.scene import Scene
+from pianohand.score.fingering import Spans, assign_fingers
+from pianohand.score.score import Note, Score, Skip, fit_to_range
+
+CONTROL_RATE = 500.0  # Hz
+LEAD_IN = 0.4  # s at the first pose before the first press starts
+TAIL = 0.4  # s after the last note-off
+SETTLE = 0.04  # s between arriving at a pose and a press starting from it
+AFTER_HIT = 0.01  # s after a chord's note-ons before the hand may move on
+MIN_HOLD = 0.03  # s a note sounds at least before its finger may lift
+MIN_IOI = 0.05  # s between consecutive onsets at the fastest (distinct notes, not a smear)
+HOP = 0.03  # m of mount travel along the keyboard above which the hand lifts over the keys
+HOP_HEIGHT = 0.015  # m
+HOP_BLEND = 0.05  # blend radius (joint space: rad and m) at the hop's waypoints
+COMPOSITE_TOLERANCE = 0.003  # m a fingertip of a composite hand pose may miss its hover point
+DEFAULT_RELEASE = 0.09  # s from the lift to the note-off when the press model has no calibration
+
+
+class TempoError(PianohandError):
+    """The passage is too fast for the hand and ``strict`` forbids slowing down."""
+
+
+@dataclass(frozen=True)
+class PlannedNote:
+    """A note as it is to be played (plan time, seconds)."""
+
+    note: Note  # as written (with its finger)
+    onset: float
+    offset: float
+    press_start: float
+    release_start: float
+    params: PressParams
+    chord: int
+    shortened: float = 0.0  # s cut from the written (scaled) duration to free the finger
+
+
+@dataclass
+class Plan:
+    """Joint and actuator references at the control rate, and the notes they should play."""
+
+    joint_names: tuple[str, ...]
+    times: np.ndarray  # (T,)
+    q: np.ndarray  # (T, nq) kinematic-model joint references
+    ctrl: np.ndarray  # (T, nu) actuator references for the scene
+    notes: tuple[PlannedNote, ...]
+    skipped: tuple[Skip, ...]
+    tempo_factor: float  # λ: played durations / written durations
+    written_tempo: float  # BPM
+    tempo_mode: str
+    fastest_factor: float  # the smallest λ the hand allows
+    planning_seconds: float = 0.0
+    adjustments: tuple[str, ...] = ()
+    info: dict = field(default_factory=dict)
+
+    @property
+    def played_tempo(self) -> float:
+        return self.written_tempo / self.tempo_factor
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1])
+
+    def expected(self) -> list[tuple[float, float, int, int]]:
+        """(onset, offset, pitch, velocity) of every planned note."""
+        return [(n.onset, n.offset, n.note.pitch, n.note.velocity) for n in self.notes]
+
+
+@dataclass
+class _Chord:
+    notes: list[Note]
+    onset: float  # written, s
+    pose: np.ndarray | None = None
+    params: list[PressParams] = field(default_factory=list)
+    held: list[int] = field(default_factory=list)  # indices of earlier notes held through this chord's move
+    move: JointTrajectory | None = None
+
+    @property
+    def fingers(self) -> list[int]:
+        return [n.finger for n in self.notes]
+
+
+class Planner:
+    """Plans performances for one scene and press model (IK and poses cached across calls)."""
+
+    def __init__(self, scene: Scene, press_model: PressModel | None = None, spans: Spans | None = None,
+                 control_rate: float = CONTROL_RATE):
+        if control_rate <= 0:
+            raise ConfigError(f"control rate must be positive, got {control_rate}")
+        self.scene = scene
+        self.press = press_model or PressModel.default(scene.hand.model)
+        head = self.press.contents.get("data_header", {})
+        spec = HoverSpec(**{k: float(head[k]) for k in HOVER_KEYS if k in head})
+        self.ik = HandIK(scene, spec)
+        self.poses = PressPoses(self.ik)
+        self.spans = spans or Spans.default(scene.hand.model)
+        self.control_rate = float(control_rate)
+        self.limits: JointLimits = hand_joint_limits(scene.hand.prefix, scene.hand.mount, self.ik.joint_names)
+        self.A, self.c = scene.actuator_map(self.ik.joint_names)
+        cal = self.press.calibration or {}
+        self.lift = float(cal.get("lift", LIFT_TIME))
+        names = self.ik.joint_names
+        self._mount_xy = [names.index(j) for j in scene.hand.mount_joints[:2]]
+        self._mount_z = names.index(scene.hand.mount_joints[2])
+        self._finger_joints = {f: [names.index(j) for j in scene.hand.finger(f).joints] for f in range(1, 6)}
+
+    # ----------------------------------------------------------------- poses
+    def _press_joints(self, finger: int) -> tuple[list[int], "callable"]:
+        """Indices of the joints a press moves, and the goal values from press params."""
+        f = parse_finger(finger)
+        p = self.scene.hand.prefix
+        names = self.ik.joint_names
+        if f.is_thumb:
+            return [names.index(f"{p}THJ4")], lambda pp: np.array([pp.j4])
+        c = f.code.upper()
+        idx = [names.index(f"{p}{c}J3"), names.index(f"{p}{c}J2"), names.index(f"{p}{c}J1")]
+        return idx, lambda pp: np.array([pp.j3, pp.j2, pp.j2])
+
+    def _pose(self, targets: dict[int, int], angled: set[int], previous: np.ndarray | None, held: dict
+              ) -> tuple[np.ndarray | str, dict]:
+        """A hover pose with each finger of ``targets`` over its key (or the reason there is
+        none), and the held notes it keeps.
+
+        One finger, nothing held: its press pose. Fingers held down (legato): an IK solve
+        that keeps their fingertips where they are, or — if none exists — the pose without
+        them (they are then released before the move). Several fingers: an IK solve with
+        every finger over its key, from the first finger's press pose."""
+        styles = {f: ("angled" if f in angled else self.poses.style(f)) for f in targets}
+        if held and previous is not None:
+            holds = {f: self.ik.fingertip(previous, f) for f in held}
+            r = self.ik.solve(targets, holds=holds, previous=previous, styles=styles)
+            if r.success:
+                return r.q, held
+        first = next(iter(targets))
+        if len(targets) == 1 and not angled:
+            try:
+                return self.poses.hover(first, targets[first]), {}
+            except ConfigError as exc:
+                return str(exc), {}
+        try:
+            start = self.poses.hover(first, targets[first])
+        except ConfigError:
+            start = previous
+        if not angled:
+            composite = self._composite(start, targets)
+            if composite is not None:
+                return composite, {}
+        r = self.ik.solve(targets, styles=styles, previous=start)
+        return (r.q if r.success else r.reason), {}
+
+    def _composite(self, base: np.ndarray, targets: dict[int, int]) -> np.ndarray | None:
+        """``base`` (the first finger's press pose) with every other finger's joints from
+        its own press pose — so each finger presses as its press model learned — when that
+        puts every fingertip within COMPOSITE_TOLERANCE of its hover point (the fingers
+        stand in one hand position); otherwise None."""
+        q = base.copy()
+        for f, key in targets.items():
+            try:
+                own = self.poses.hover(f, key)
+            except ConfigError:
+                return None
+            q[self._finger_joints[f]] = own[self._finger_joints[f]]
+        for f, key in targets.items():
+            if np.linalg.norm(self.ik.fingertip(q, f) - self.ik.target(f, key).point) > COMPOSITE_TOLERANCE:
+                return None
+        return q
+
+    @staticmethod
+    def _positions(chords: list[_Chord]) -> list[tuple[int, int, dict[int, int]]]:
+        """Runs of consecutive chords one hand pose serves — every finger keeps one key and
+        no key has two fingers — as (first, end, {finger: key})."""
+        runs, start, mapping = [], 0, {}
+        for j, c in enumerate(chords):
+            m = dict(mapping)
+            ok = True
+            for n in c.notes:
+                if m.get(n.finger, n.pitch) != n.pitch or any(f != n.finger and k == n.pitch for f, k in m.items()):
+                    ok = False
+                    break
+                m[n.finger] = n.pitch
+            if ok:
+                mapping = m
+            else:
+                runs.append((start, j, mapping))
+                start, mapping = j, {n.finger: n.pitch for n in c.notes}
+        runs.append((start, len(chords), mapping))
+        return runs
+
+    # ------------------------------------------------------------------ plan
+    def plan(self, score: Score, tempo: "str | float" = "score", strict: bool = False) -> Plan:
+        """The plan for ``score`` (see the module doc for ``tempo`` and ``strict``)."""
+        t0 = time.perf_counter()
+        kb = self.scene.keyboard
+        if not score.notes:
+            raise ConfigError(f"{score.name} has no notes to play")
+        mode, bpm = _tempo_mode(tempo)
+        score = fit_to_range(score, kb.lowest, kb.highest)
+        score = assign_fingers(score, self.spans)
+        skipped = list(score.skipped)
+        adjustments: list[str] = []
+        chords = [_Chord(list(c), c[0].onset) for c in score.chords()]
+        # Poses, press parameters, legato holds.
+        notes: list[Note] = []
+        note_chord: list[int] = []
+        params: list[PressParams] = []
+        kept: list[_Chord] = []
+        previous = None
+        down: set[int] = set()  # notes of the previous chord, or held through it
+        run_of = {}
+        for first, end, mapping in self._positions(chords):
+            for j in range(first, end):
+                run_of[j] = (first, mapping)
+        run_pose: dict[int, np.ndarray | None] = {}
+        for j, chord in enumerate(chords):
+            # Notes still sounding at this onset whose finger this chord leaves free stay down (legato).
+            held = {notes[i].finger: i for i in sorted(down)
+                    if notes[i].offset > chord.onset + 1e-9 and notes[i].finger not in chord.fingers}
+            first, mapping = run_of[j]
+            angled = {n.finger for n in chord.notes if n.angled}
+            if first not in run_pose:
+                # One pose for the whole run: the hand stays, the fingers press.
+                pose, held = self._pose(mapping, angled, previous, held)
+                run_pose[first] = None if isinstance(pose, str) else pose
+            if run_pose[first] is not None and (previous is None or j == first or previous is run_pose[first]):
+                pose = run_pose[first]
+            else:
+                pose, held = self._pose({n.finger: n.pitch for n in chord.notes}, angled, previous, held)
+            if isinstance(pose, str):
+                skipped += [Skip(n, f"{note_name(n.pitch)} with finger {n.finger}: unreachable ({pose})")
+                            for n in chord.notes]
+                continue
+            chord.pose = pose
+            chord.held = sorted(held.values())
+            chord.params = [self.press.press_params(n.finger, n.velocity) for n in chord.notes]
+            for n, p in zip(chord.notes, chord.params):
+                if p.clamped:
+                    adjustments.append(f"{note_name(n.pitch)} at {n.onset:.2f} s: velocity {n.velocity} is outside "
+                                       f"finger {n.finger}'s range, played at {p.velocity}")
+                notes.append(n)
+                note_chord.append(len(kept))
+                params.append(p)
+            chord.move = None if previous is None or previous is pose else self._move(previous, pose)
+            previous = pose
+            down = set(chord.held) | set(range(len(notes) - len(chord.notes), len(notes)))
+            kept.append(chord)
+        if not kept:
+            raise ConfigError(f"{score.name}: no note can be played ({skipped[0].reason if skipped else 'no notes'})")
+        delay = np.array([_delay(self.press, p) for p in params])
+        release = np.array([p.release if math.isfinite(p.release) else DEFAULT_RELEASE for p in params])
+        required, written, cuts = self._requirements(kept, notes, note_chord, delay, release)
+        factor, fastest = self._tempo(required, written, mode, bpm, score.tempo, strict)
+        planned = self._schedule(kept, notes, note_chord, params, delay, release, factor, cuts)
+        for pn in planned:
+            if pn.shortened > 1e-4:
+                adjustments.append(f"{note_name(pn.note.pitch)} at {pn.note.onset:.2f} s released "
+                                   f"{pn.shortened * 1e3:.0f} ms early to free finger {pn.note.finger}")
+        times, q = self._sample(kept, planned, factor)
+        ctrl = q @ self.A.T + self.c
+        plan = Plan(self.ik.joint_names, times, q, ctrl, tuple(planned), tuple(skipped), factor, score.tempo, mode,
+                    fastest, adjustments=tuple(adjustments), info={"score": score.name})
+        plan.planning_seconds = time.perf_counter() - t0
+        return plan
+
+    def _move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:
+        """PTP from ``a`` to ``b``. When the mount travels far along the keyboard the hand goes over the keys:
+        up, across with its fingers as they were, into the new posture, down — four PTPs
+        blended at their junctions so that it does not stop."""
+        names = self.ik.joint_names
+        across_keys = self.scene.keyboard_pose.rotation()[:2, 0]
+        travel = abs(float(np.dot(b[self._mount_xy] - a[self._mount_xy], across_keys)))
+        if travel <= HOP:
+            return ptp(a, b, self.limits, joint_names=names)
+        up_a, across, up_b = a.copy(), a.copy(), b.copy()
+        up_a[self._mount_z] += HOP_HEIGHT
+        mount = list(self._mount_xy) + [self._mount_z]
+        across[mount] = b[mount]
+        across[self._mount_z] += HOP_HEIGHT
+        up_b[self._mount_z] += HOP_HEIGHT
+        waypoints = (a, up_a, across, up_b, b)
+        parts = [ptp(x, y, self.limits, joint_names=names) for x, y in zip(waypoints[:-1], waypoints[1:])]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", BlendWarning)  # a radius clamped to a short leg is fine
+            return blend(parts, HOP_BLEND, self.limits).trajectory
+
+    def _requirements(self, chords, notes, note_chord, delay, release):
+        """The λ constraints and, per note, the chord before which it must be released.
+
+        Returns (required, written, need_by): ``λ · written[j] ≥ required[j]`` for every j —
+        a chord's press needs the previous chord sounded, the hand moved and settled; a
+        note whose finger (or hand) the next chord needs must have sounded MIN_HOLD and
+        been lifted before that chord's move. Written durations are not constraints: a
+        note is released early, and the report says so, when the next chord needs it."""
+        lead = np.zeros(len(chords))
+        for i, k in enumerate(note_chord):
+            lead[k] = max(lead[k], delay[i])
+        onset = np.array([c.onset for c in chords])
+        move = np.array([c.move.duration if c.move is not None else 0.0 for c in chords])
+        required, written = [], []
+        for k in range(1, len(chords)):
+            # Without a move the fingers press independently; onsets stay MIN_IOI apart.
+            required.append(max(MIN_IOI, AFTER_HIT + move[k] + SETTLE + lead[k] if move[k] > 0 else 0.0))
+            written.append(onset[k] - onset[k - 1])
+        need_by: list[int | None] = [None] * len(notes)
+        for i, n in enumerate(notes):
+            for k in range(note_chord[i] + 1, len(chords)):
+                if i in chords[k].held:
+                    continue
+                if n.finger in chords[k].fingers or move[k] > 0:
+                    need_by[i] = k
+                    moving = move[k] > 0
+                    required.append(MIN_HOLD + self.lift + (move[k] + SETTLE if moving else 0.0) + lead[k])
+                    written.append(onset[k] - n.onset)
+                break
+        return np.array(required), np.array(written), need_by
+
+    def _tempo(self, required, written, mode, bpm, written_bpm, strict) -> tuple[float, float]:
+        """λ for the tempo mode, and the smallest λ the hand allows (thesis eq. 3.5: the
+        shortest whole note every segment fits into, a segment's note value being its
+        written length in seconds)."""
+        ok = written > 1e-9
+        if np.any(~ok & (required > 0)):
+            raise ConfigError("two chords share an onset after grouping: this is a bug, please report it")
+        fastest = whole_note_length(required[ok], 1.0 / written[ok]) if ok.any() else 0.0
+        fastest = max(fastest, 1e-3)
+        if mode == "max":
+            return fastest, fastest
+        want = 1.0 if mode == "score" else written_bpm / bpm
+        if fastest > want * (1 + 1e-9):
+            if strict:
+                raise TempoError(f"too fast for the hand: it plays this at most at {written_bpm / fastest:.1f} BPM, "
+                                 f"not {written_bpm / want:.1f} (drop --strict to slow down, or use --tempo max)")
+            return fastest, fastest
+        return want, fastest
+
+    def _schedule(self, chords, notes, note_chord, params, delay, release, factor, need_by) -> list[PlannedNote]:
+        first = min(c.onset for c in chords)
+        origin = LEAD_IN + max(delay) - factor * first
+        lead = {}
+        for j, k in enumerate(note_chord):
+            lead[k] = max(lead.get(k, 0.0), delay[j])
+        planned = []
+        for i, n in enumerate(notes):
+            onset = origin + factor * n.onset
+            offset = origin + factor * n.offset
+            shortened = 0.0
+            k = need_by[i]
+            if k is not None:
+                c = chords[k]
+                move = c.move.duration if c.move is not None else 0.0
+                latest = origin + factor * c.onset - lead[k] - (move + SETTLE if move > 0 else 0.0) - self.lift + release[i]
+                if offset > latest:
+                    shortened = offset - latest
+                    offset = latest
+            # A note sounds at least MIN_HOLD, so its press has reached the key.
+            offset = max(offset, onset + MIN_HOLD)
+            planned.append(PlannedNote(n, onset, offset, onset - delay[i], offset - release[i], params[i],
+                                       note_chord[i], shortened))
+        return planned
+
+    def _sample(self, chords, planned, factor) -> tuple[np.ndarray, np.ndarray]:
+        end = max(p.offset for p in planned) + self.lift + TAIL
+        dt = 1.0 / self.control_rate
+        times = np.arange(0.0, end + dt / 2, dt)
+        q = np.tile(chords[0].pose, (times.size, 1))
+        # Base: hold each pose, move to the next one ending SETTLE before its first press.
+        starts = {}
+        for p in planned:
+            starts[p.chord] = min(starts.get(p.chord, math.inf), p.press_start)
+        for k in range(1, len(chords)):
+            c = chords[k]
+            if c.move is None:  # the same pose as the chord before
+                continue
+            end_k = starts[k] - SETTLE
+            begin = end_k - c.move.duration
+            inside = (times >= begin) & (times < end_k)
+            q[inside] = c.move.sample(times[inside] - begin).positions
+            q[times >= end_k] = c.pose
+        # Presses on top: quintic to the waypoint, stopped at the note-on, held, lifted.
+        for p in planned:
+            idx, goal_of = self._press_joints(p.note.finger)
+            base = chords[p.chord].pose[idx]
+            goal = goal_of(p.params)
+            T = p.params.time_from_start
+            stop = min(T, p.onset - p.press_start + FREEZE_AFTER)
+            frozen = base + smoothstep5(stop / T) * (goal - base)
+            a = np.searchsorted(times, p.press_start)
+            b = np.searchsorted(times, p.press_start + stop)
+            r = np.searchsorted(times, p.release_start)
+            e = np.searchsorted(times, p.release_start + self.lift)
+            seg = smoothstep5((times[a:b] - p.press_start) / T)
+            q[a:b, idx] += seg[:, None] * (goal - base)
+            q[b:r, idx] += frozen - base
+            seg = smoothstep5((times[r:e] - p.release_start) / self.lift)
+            q[r:e, idx] += (1.0 - seg)[:, None] * (frozen - base)
+        return times, q
+
+
+def _delay(model: PressModel, p: PressParams) -> float:
+    return p.delay if math.isfinite(p.delay) else model.hit_delay(p.finger, p)
+
+
+def _tempo_mode(tempo: "str | float") -> tuple[str, float | None]:
+    if isinstance(tempo, str):
+        t = tempo.strip().lower()
+        if t in ("score", "max"):
+            return t, None
+        try:
+            tempo = float(t)
+        except ValueError:
+            raise ConfigError(f"tempo must be 'score', 'max' or a number of BPM, got {tempo!r}") from None
+    if not (tempo > 0 and math.isfinite(tempo)):
+        raise ConfigError(f"tempo must be a positive number of BPM, got {tempo}")
+    return "bpm", float(tempo)
+
+
+def plan_performance(score: Score, scene: Scene, press_model: PressModel | None = None, tempo: "str | float" = "score",
+                     strict: bool = False) -> Plan:
+    """Plan ``score`` on ``scene`` (see :class:`Planner`)."""
+    return Planner(scene, press_model).plan(score, tempo=tempo, strict=strict)

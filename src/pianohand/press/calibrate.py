@@ -1,0 +1,116 @@
+"""Calibrating a press model in simulation: what its most-likely presses really play.
+
+For each finger and a grid of MDN input velocities, the most likely press is simulated
+from the finger's press pose as the planner plays it — press, hold, lift back — and the
+played velocity, the delay to the note-on and the delay from the lift to the note-off
+are recorded. :meth:`PressModel.press_params` then picks the input whose press played
+closest to the velocity asked for, and reports that press's measured delays, so a
+performance's velocities and note times rest on simulated presses rather than on the
+networks' interpolation alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from pianohand.hand.fingers import REFERENCE_KEYS, parse_finger
+
+HOLD = 0.15  # s the waypoint is held before the lift (a finger at rest on the key bed)
+LIFT_TIME = 0.08  # s from the pressed waypoint back to the hover pose
+INPUT_STEP = 2  # MIDI velocity between calibrated MDN inputs
+HOVER_KEYS = ("height", "thumb_height", "white_depth", "black_depth")  # collection settings of the hover pose
+
+
+@dataclass(frozen=True)
+class CalibrationSettings:
+    step: int = INPUT_STEP
+    hold: float = HOLD
+    lift: float = LIFT_TIME
+
+
+def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: CalibrationSettings = CalibrationSettings(),
+              progress: Callable[[], None] | None = None) -> dict:
+    """Per finger: the MDN inputs tried, and for each the velocity played, the delay to
+    the note-on and the delay from the lift to the note-off (NaN: no note), measured
+    over the finger's white reference key. Returned as plain lists for the model file."""
+    from pianohand.press.collect import PressAttempt
+
+    out = {"hold": settings.hold, "lift": settings.lift, "fingers": {}}
+    for code in fingers or model.fingers:
+        f = parse_finger(code)
+        lo, hi = model.velocity_range(f.code, calibrated=False)
+        inputs = list(range(lo, hi + 1, settings.step))
+        if inputs[-1] != hi:
+            inputs.append(hi)
+        key = REFERENCE_KEYS[f.number][0]
+        rows = {"input": [], "played": [], "delay": [], "release": []}
+        for v in inputs:
+            p = model.press_params(f.code, v, calibrated=False)
+            a, release = presser.press_cycle(PressAttempt(0, f.code, key, p.j2, p.j3, p.j4, p.time_from_start),
+                                             settings.hold, settings.lift)
+            rows["input"].append(int(v))
+            rows["played"].append(int(a.velocity))
+            rows["delay"].append(float(a.duration_to_signal))
+            rows["release"].append(float(release))
+            if progress:
+                progress()
+        out["fingers"][f.code] = rows
+    return out
+
+
+def choose(calibration: dict, finger: str, velocity: float) -> int | None:
+    """Index of the calibrated input whose press played closest to ``velocity`` (among
+    presses that sounded and released; ties to the input nearest ``velocity``), or None."""
+    rows = calibration["fingers"].get(finger)
+    if not rows:
+        return None
+    played = np.asarray(rows["played"], dtype=float)
+    ok = (played > 0) & np.isfinite(rows["delay"]) & np.isfinite(rows["release"])
+    if not ok.any():
+        return None
+    err = np.where(ok, np.abs(played - velocity), np.inf)
+    best = np.flatnonzero(err == err.min())
+    inputs = np.asarray(rows["input"], dtype=float)
+    return int(best[np.argmin(np.abs(inputs[best] - velocity))])
+
+
+def played_range(calibration: dict, finger: str) -> tuple[int, int] | None:
+    rows = calibration["fingers"].get(finger)
+    if not rows:
+        return None
+    played = [p for p, d, r in zip(rows["played"], rows["delay"], rows["release"])
+              if p > 0 and np.isfinite(d) and np.isfinite(r)]
+    return (int(min(played)), int(max(played))) if played else None
+
+
+def calibrate_contents(contents: dict, settings: CalibrationSettings = CalibrationSettings(),
+                       progress: Callable[[], None] | None = None) -> dict:
+    """A model file's contents with a ``calibration`` measured in the scene its data was
+    collected in (hand, keyboard and hover pose from the collection's header)."""
+    from pianohand.press.collect import CollectSettings, Presser
+    from pianohand.press.model import PressModel
+    from pianohand.scene import build_scene
+
+    head = contents.get("data_header", {})
+    collect = CollectSettings(hand=head.get("hand", "builtin"), keyboard=head.get("keyboard", "53-72"),
+                              **{k: float(head[k]) for k in HOVER_KEYS if k in head})
+    presser = Presser(build_scene(keyboard=collect.keyboard, hand=collect.hand), collect)
+    model = PressModel({k: v for k, v in contents.items() if k != "calibration"})
+    return {**contents, "calibration": calibrate(model, presser, settings=settings, progress=progress)}
+
+
+def calibration_summary(calibration: dict) -> dict[str, dict[str, float]]:
+    """Per finger: the range played, and the mean |played − asked| of the presses chosen
+    for every velocity in that range."""
+    out = {}
+    for code, rows in calibration["fingers"].items():
+        r = played_range(calibration, code)
+        if r is None:
+            continue
+        played = np.asarray(rows["played"], dtype=float)
+        errs = [abs(played[choose(calibration, code, v)] - v) for v in range(r[0], r[1] + 1)]
+        out[code] = {"low": r[0], "high": r[1], "mae": float(np.mean(errs))}
+    return out
