@@ -181,8 +181,9 @@ def test_shipped_calibration_replays_in_simulation():
                       CollectSettings(keyboard="60-84", **{k: float(head[k]) for k in HOVER_KEYS}))
     key = REFERENCE_KEYS[3][0] + 12  # an octave above the calibrated key: the press pose slides
     p = model.press_params("mf", 40)
-    played, release = presser.press_cycle(PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start),
+    played, release, held_at = presser.press_cycle(PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start),
                                           model.calibration["hold"], model.calibration["lift"])
     assert played.velocity == p.expected_velocity and abs(played.velocity - 40) <= 3
     assert played.duration_to_signal == pytest.approx(p.delay, abs=2e-3)
     assert release == pytest.approx(p.release, abs=2e-3)
+    assert np.allclose(held_at, p.hold, atol=1e-3)

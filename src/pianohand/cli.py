@@ -31,6 +31,15 @@ def _progress():
                     TimeRemainingColumn(), console=err_console)
 
 
+def _pair(name: str, text: str) -> tuple[float, float]:
+    """'LOW,HIGH' as two floats, or a one-line error naming the option."""
+    try:
+        lo, hi = (float(x) for x in text.split(","))
+    except ValueError:
+        raise PianohandError(f"--{name.replace('_', '-')} must be LOW,HIGH (two numbers), got {text!r}") from None
+    return lo, hi
+
+
 def _version(value: bool) -> None:
     if value:
         console.print(f"pianohand {__version__}")
@@ -172,16 +181,23 @@ def collect(
     resume: bool = typer.Option(False, "--resume", help="Continue an existing file made with the same settings."),
     keyboard: str = typer.Option("53-72", help="Keyboard range to simulate (the keys are the same on every preset)."),
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
+    j2_range: Optional[str] = typer.Option(None, help="J2 targets drawn uniformly from LOW,HIGH (rad; default 0,π/2)."),
+    j3_range: Optional[str] = typer.Option(None, help="J3 targets drawn uniformly from LOW,HIGH (rad; default 0,π/2)."),
+    j4_range: Optional[str] = typer.Option(None, help="Thumb THJ4 targets from LOW,HIGH (rad; default 0.55,1.22173)."),
+    time_range: Optional[str] = typer.Option(None, help="time_from_start from LOW,HIGH (s; default 0.2,1.75)."),
 ) -> None:
     """Collect random single-waypoint presses and what they sounded (thesis §3.7.1)."""
     try:
         from pianohand.keyboard.notes import parse_note
         from pianohand.press.collect import CollectSettings, collect as run_collect, existing_attempts
 
+        ranges = {name: _pair(name, value) for name, value in
+                  (("j2_range", j2_range), ("j3_range", j3_range), ("j4_range", j4_range), ("time_range", time_range))
+                  if value is not None}
         settings = CollectSettings(
             fingers=tuple(f.strip() for f in fingers.split(",") if f.strip()),
             keys=tuple(parse_note(k) for k in keys.split(",") if k.strip()),
-            seed=seed, hand=hand, keyboard=keyboard,
+            seed=seed, hand=hand, keyboard=keyboard, **ranges,
         )
         from pianohand.keyboard.layout import Keyboard
 

@@ -40,7 +40,7 @@ from pianohand.motion.quintic import smoothstep5
 from pianohand.motion.timing import whole_note_length
 from pianohand.motion.trajectory import JointTrajectory
 from pianohand.press.calibrate import HOVER_KEYS, LIFT_TIME
-from pianohand.press.collect import FREEZE_AFTER
+from pianohand.press.collect import FREEZE_AFTER, HOLD_EASE
 from pianohand.press.model import PressModel, PressParams
 from pianohand.scene import Scene
 from pianohand.score.fingering import Spans, assign_fingers
@@ -56,7 +56,7 @@ MIN_IOI = 0.05  # s between consecutive onsets at the fastest (distinct notes, n
 HOP = 0.03  # m of mount travel along the keyboard above which the hand lifts over the keys
 HOP_HEIGHT = 0.015  # m
 HOP_BLEND = 0.05  # blend radius (joint space: rad and m) at the hop's waypoints
-COMPOSITE_TOLERANCE = 0.003  # m a fingertip of a composite hand pose may miss its hover point
+COMPOSITE_TOLERANCE = 0.001  # m a fingertip of a composite hand pose may miss its hover point
 DEFAULT_RELEASE = 0.09  # s from the lift to the note-off when the press model has no calibration
 
 
@@ -231,7 +231,14 @@ class Planner:
 
     # ------------------------------------------------------------------ plan
     def plan(self, score: Score, tempo: "str | float" = "score", strict: bool = False) -> Plan:
-        """The plan for ``score`` (see the module doc for ``tempo`` and ``strict``)."""
+        """The plan for ``score`` (see the module doc for ``tempo`` and ``strict``).
+
+        Every note is first planned from its finger's own press pose — the pose its press
+        model was learned and calibrated from, so velocities and note times are the
+        model's. When that is too slow for the tempo asked for (or for ``"max"``), the
+        piece is planned again in hand positions — one pose for each run of notes whose
+        fingers keep their keys, so the hand does not move between them — and that plan
+        is taken if it is faster."""
         t0 = time.perf_counter()
         kb = self.scene.keyboard
         if not score.notes:
@@ -239,10 +246,35 @@ class Planner:
         mode, bpm = _tempo_mode(tempo)
         score = fit_to_range(score, kb.lowest, kb.highest)
         score = assign_fingers(score, self.spans)
+        want = None if mode == "max" else (1.0 if mode == "score" else score.tempo / bpm)
+        built = self._build(score, positions=False)
+        if want is None or built[-1] > want * (1 + 1e-9):
+            fast = self._build(score, positions=True)
+            if fast[-1] < built[-1]:
+                built = fast
+        kept, notes, note_chord, params, skipped, adjustments, delay, release, positions, fastest = built
+        factor = self._tempo(fastest, want, score.tempo, strict)
+        cuts = self._requirements(kept, notes, note_chord, delay, release)[2]
+        planned = self._schedule(kept, notes, note_chord, params, delay, release, factor, cuts)
+        for pn in planned:
+            if pn.shortened > 1e-4:
+                adjustments.append(f"{note_name(pn.note.pitch)} at {pn.note.onset:.2f} s released "
+                                   f"{pn.shortened * 1e3:.0f} ms early to free finger {pn.note.finger}")
+        times, q = self._sample(kept, planned, factor)
+        ctrl = q @ self.A.T + self.c
+        plan = Plan(self.ik.joint_names, times, q, ctrl, tuple(planned), tuple(skipped), factor, score.tempo, mode,
+                    fastest, adjustments=tuple(adjustments), info={"score": score.name, "hand_positions": positions})
+        plan.planning_seconds = time.perf_counter() - t0
+        return plan
+
+    def _build(self, score: Score, positions: bool) -> tuple:
+        """Poses, moves, press parameters and legato holds for every chord; with
+        ``positions``, one pose per hand position. Returns the chords kept, the notes with
+        their chord index and press parameters, the skipped notes, the adjustments, the
+        delays, whether positions were used, and the fastest tempo factor."""
         skipped = list(score.skipped)
         adjustments: list[str] = []
         chords = [_Chord(list(c), c[0].onset) for c in score.chords()]
-        # Poses, press parameters, legato holds.
         notes: list[Note] = []
         note_chord: list[int] = []
         params: list[PressParams] = []
@@ -250,7 +282,8 @@ class Planner:
         previous = None
         down: set[int] = set()  # notes of the previous chord, or held through it
         run_of = {}
-        for first, end, mapping in self._positions(chords):
+        for first, end, mapping in (self._positions(chords) if positions else
+                                    [(j, j + 1, {n.finger: n.pitch for n in c.notes}) for j, c in enumerate(chords)]):
             for j in range(first, end):
                 run_of[j] = (first, mapping)
         run_pose: dict[int, np.ndarray | None] = {}
@@ -290,19 +323,9 @@ class Planner:
             raise ConfigError(f"{score.name}: no note can be played ({skipped[0].reason if skipped else 'no notes'})")
         delay = np.array([_delay(self.press, p) for p in params])
         release = np.array([p.release if math.isfinite(p.release) else DEFAULT_RELEASE for p in params])
-        required, written, cuts = self._requirements(kept, notes, note_chord, delay, release)
-        factor, fastest = self._tempo(required, written, mode, bpm, score.tempo, strict)
-        planned = self._schedule(kept, notes, note_chord, params, delay, release, factor, cuts)
-        for pn in planned:
-            if pn.shortened > 1e-4:
-                adjustments.append(f"{note_name(pn.note.pitch)} at {pn.note.onset:.2f} s released "
-                                   f"{pn.shortened * 1e3:.0f} ms early to free finger {pn.note.finger}")
-        times, q = self._sample(kept, planned, factor)
-        ctrl = q @ self.A.T + self.c
-        plan = Plan(self.ik.joint_names, times, q, ctrl, tuple(planned), tuple(skipped), factor, score.tempo, mode,
-                    fastest, adjustments=tuple(adjustments), info={"score": score.name})
-        plan.planning_seconds = time.perf_counter() - t0
-        return plan
+        required, written, _ = self._requirements(kept, notes, note_chord, delay, release)
+        return (kept, notes, note_chord, params, skipped, adjustments, delay, release, positions,
+                self._fastest(required, written))
 
     def _move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:
         """PTP from ``a`` to ``b``. When the mount travels far along the keyboard the hand goes over the keys:
@@ -345,35 +368,37 @@ class Planner:
             written.append(onset[k] - onset[k - 1])
         need_by: list[int | None] = [None] * len(notes)
         for i, n in enumerate(notes):
+            # The first later chord that needs this finger, or moves the hand.
             for k in range(note_chord[i] + 1, len(chords)):
-                if i in chords[k].held:
+                if i in chords[k].held:  # held down through this chord's move (legato)
                     continue
                 if n.finger in chords[k].fingers or move[k] > 0:
                     need_by[i] = k
-                    moving = move[k] > 0
-                    required.append(MIN_HOLD + self.lift + (move[k] + SETTLE if moving else 0.0) + lead[k])
+                    # The finger comes to rest at its hover pose (SETTLE) before it presses again.
+                    required.append(MIN_HOLD + self.lift + move[k] + SETTLE + lead[k])
                     written.append(onset[k] - n.onset)
-                break
+                    break
         return np.array(required), np.array(written), need_by
 
-    def _tempo(self, required, written, mode, bpm, written_bpm, strict) -> tuple[float, float]:
-        """λ for the tempo mode, and the smallest λ the hand allows (thesis eq. 3.5: the
-        shortest whole note every segment fits into, a segment's note value being its
-        written length in seconds)."""
+    @staticmethod
+    def _fastest(required: np.ndarray, written: np.ndarray) -> float:
+        """The smallest λ the hand allows (thesis eq. 3.5: the shortest whole note every
+        segment fits into, a segment's note value being its written length in seconds)."""
         ok = written > 1e-9
-        if np.any(~ok & (required > 0)):
-            raise ConfigError("two chords share an onset after grouping: this is a bug, please report it")
         fastest = whole_note_length(required[ok], 1.0 / written[ok]) if ok.any() else 0.0
-        fastest = max(fastest, 1e-3)
-        if mode == "max":
-            return fastest, fastest
-        want = 1.0 if mode == "score" else written_bpm / bpm
+        return max(float(fastest), 1e-3)
+
+    @staticmethod
+    def _tempo(fastest: float, want: float | None, written_bpm: float, strict: bool) -> float:
+        """λ: ``want`` (None: as fast as possible) unless the hand needs more."""
+        if want is None:
+            return fastest
         if fastest > want * (1 + 1e-9):
             if strict:
                 raise TempoError(f"too fast for the hand: it plays this at most at {written_bpm / fastest:.1f} BPM, "
                                  f"not {written_bpm / want:.1f} (drop --strict to slow down, or use --tempo max)")
-            return fastest, fastest
-        return want, fastest
+            return fastest
+        return want
 
     def _schedule(self, chords, notes, note_chord, params, delay, release, factor, need_by) -> list[PlannedNote]:
         first = min(c.onset for c in chords)
@@ -390,7 +415,7 @@ class Planner:
             if k is not None:
                 c = chords[k]
                 move = c.move.duration if c.move is not None else 0.0
-                latest = origin + factor * c.onset - lead[k] - (move + SETTLE if move > 0 else 0.0) - self.lift + release[i]
+                latest = origin + factor * c.onset - lead[k] - move - SETTLE - self.lift + release[i]
                 if offset > latest:
                     shortened = offset - latest
                     offset = latest
@@ -418,24 +443,37 @@ class Planner:
             inside = (times >= begin) & (times < end_k)
             q[inside] = c.move.sample(times[inside] - begin).positions
             q[times >= end_k] = c.pose
-        # Presses on top: quintic to the waypoint, stopped at the note-on, held, lifted.
+        # Presses on top: quintic to the waypoint, stopped at the note-on, eased to the
+        # gentle hold reference, held, lifted.
         for p in planned:
             idx, goal_of = self._press_joints(p.note.finger)
             base = chords[p.chord].pose[idx]
-            goal = goal_of(p.params)
+            # The press moves the joints as it did from the finger's own press pose.
+            try:
+                own = self.poses.hover(p.note.finger, p.note.pitch)[idx]
+            except ConfigError:
+                own = base
+            goal = base + goal_of(p.params) - own
             T = p.params.time_from_start
             stop = min(T, p.onset - p.press_start + FREEZE_AFTER)
             frozen = base + smoothstep5(stop / T) * (goal - base)
-            a = np.searchsorted(times, p.press_start)
-            b = np.searchsorted(times, p.press_start + stop)
-            r = np.searchsorted(times, p.release_start)
-            e = np.searchsorted(times, p.release_start + self.lift)
+            held = base + _hold_joints(p.params.hold) - own if p.params.hold else frozen
+            a, b, h, r, e = np.searchsorted(times, [p.press_start, p.press_start + stop, p.press_start + stop + HOLD_EASE,
+                                                    p.release_start, p.release_start + self.lift])
+            h = min(h, r)
             seg = smoothstep5((times[a:b] - p.press_start) / T)
             q[a:b, idx] += seg[:, None] * (goal - base)
-            q[b:r, idx] += frozen - base
+            seg = smoothstep5((times[b:h] - p.press_start - stop) / HOLD_EASE)
+            q[b:h, idx] += (frozen - base) + seg[:, None] * (held - frozen)
+            q[h:r, idx] += held - base
             seg = smoothstep5((times[r:e] - p.release_start) / self.lift)
-            q[r:e, idx] += (1.0 - seg)[:, None] * (frozen - base)
+            q[r:e, idx] += (1.0 - seg)[:, None] * (held - base)
         return times, q
+
+
+def _hold_joints(hold: tuple[float, ...]) -> np.ndarray:
+    """Press-actuator values (J3, J0) or (J4,) as the joints a press moves (J3, J2, J1 = J0/2)."""
+    return np.array([hold[0], hold[1] / 2, hold[1] / 2]) if len(hold) == 2 else np.array(hold)
 
 
 def _delay(model: PressModel, p: PressParams) -> float:

@@ -10,8 +10,8 @@ from __future__ import annotations
 from pianohand.hand.mount import Mount
 from pianohand.motion.limits import JointLimits
 
-FINGER_VELOCITY = 5.0  # rad/s
-FINGER_ACCELERATION = 50.0  # rad/s²
+FINGER_VELOCITY = 8.0  # rad/s
+FINGER_ACCELERATION = 100.0  # rad/s²
 WRIST_VELOCITY = 2.5
 WRIST_ACCELERATION = 25.0
 

@@ -32,11 +32,14 @@ class PressPoses:
         f = parse_finger(finger)
         ref = REFERENCE_KEYS[f.number][int(black)]
         if (f, ref) not in self._refs:
-            # From the rest posture slid over the key, so that the pose depends only on
-            # where the key is relative to the hand, not on where the keyboard stands.
+            # From the rest posture slid along the keyboard until the fingertip is level
+            # with the key, so that the pose does not depend on where along its axis the
+            # keyboard stands (presets of different ranges centre different keys).
             start = self.ik.rest.copy()
+            along = self.ik.scene.keyboard_pose.rotation()[:2, 0]
             xy = [self.ik.model.jnt_qposadr[self.ik.model.joint(j).id] for j in self.ik.hand.mount_joints[:2]]
-            start[xy] += (self.ik.target(f, ref).point - self.ik.fingertip(start, f))[:2]
+            gap = (self.ik.target(f, ref).point - self.ik.fingertip(start, f))[:2]
+            start[xy] += along * float(np.dot(gap, along))
             r = self.ik.solve({f: ref}, styles={f: self.style(f)}, previous=start)
             if not r.success:
                 raise ConfigError(f"cannot hover finger {f.number} over {note_name(ref)}: {r.reason}")

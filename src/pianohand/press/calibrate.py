@@ -1,9 +1,9 @@
 """Calibrating a press model in simulation: what its most-likely presses really play.
 
 For each finger and a grid of MDN input velocities, the most likely press is simulated
-from the finger's press pose as the planner plays it — press, hold, lift back — and the
-played velocity, the delay to the note-on and the delay from the lift to the note-off
-are recorded. :meth:`PressModel.press_params` then picks the input whose press played
+from the finger's press pose as the planner plays it — press to the note-on, a gentle
+hold, lift back — and the played velocity, the delay to the note-on, the delay from the
+lift to the note-off and the hold reference are recorded. :meth:`PressModel.press_params` then picks the input whose press played
 closest to the velocity asked for, and reports that press's measured delays, so a
 performance's velocities and note times rest on simulated presses rather than on the
 networks' interpolation alone.
@@ -18,7 +18,7 @@ import numpy as np
 
 from pianohand.hand.fingers import REFERENCE_KEYS, parse_finger
 
-HOLD = 0.15  # s the waypoint is held before the lift (a finger at rest on the key bed)
+HOLD = 0.6  # s a calibrated press holds its key before the lift (it must stay down)
 LIFT_TIME = 0.08  # s from the pressed waypoint back to the hover pose
 INPUT_STEP = 2  # MIDI velocity between calibrated MDN inputs
 HOVER_KEYS = ("height", "thumb_height", "white_depth", "black_depth")  # collection settings of the hover pose
@@ -34,8 +34,9 @@ class CalibrationSettings:
 def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: CalibrationSettings = CalibrationSettings(),
               progress: Callable[[], None] | None = None) -> dict:
     """Per finger: the MDN inputs tried, and for each the velocity played, the delay to
-    the note-on and the delay from the lift to the note-off (NaN: no note), measured
-    over the finger's white reference key. Returned as plain lists for the model file."""
+    the note-on, the delay from the lift to the note-off (NaN: no note or not held) and
+    the hold reference of the press actuators, measured over the finger's white reference
+    key. Returned as plain lists for the model file."""
     from pianohand.press.collect import PressAttempt
 
     out = {"hold": settings.hold, "lift": settings.lift, "fingers": {}}
@@ -46,15 +47,16 @@ def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: Ca
         if inputs[-1] != hi:
             inputs.append(hi)
         key = REFERENCE_KEYS[f.number][0]
-        rows = {"input": [], "played": [], "delay": [], "release": []}
+        rows = {"input": [], "played": [], "delay": [], "release": [], "hold": []}
         for v in inputs:
             p = model.press_params(f.code, v, calibrated=False)
-            a, release = presser.press_cycle(PressAttempt(0, f.code, key, p.j2, p.j3, p.j4, p.time_from_start),
-                                             settings.hold, settings.lift)
+            a, release, held_at = presser.press_cycle(
+                PressAttempt(0, f.code, key, p.j2, p.j3, p.j4, p.time_from_start), settings.hold, settings.lift)
             rows["input"].append(int(v))
             rows["played"].append(int(a.velocity))
             rows["delay"].append(float(a.duration_to_signal))
             rows["release"].append(float(release))
+            rows["hold"].append([float(x) for x in held_at])
             if progress:
                 progress()
         out["fingers"][f.code] = rows

@@ -38,6 +38,16 @@ COLUMNS = ("attempt", "finger", "key", "j2", "j3", "j4", "time_from_start", "vel
 HOLD_AFTER = 0.15  # s simulated after the waypoint is reached, for a late note-on
 CHUNK = 0.1  # s simulated between checks for the target's note-on
 FREEZE_AFTER = 0.0  # s after the note-on that a played press's reference stops (later: it slides off)
+HOLD_EASE = 0.03  # s from the stopped press reference to the hold reference
+HOLD_PUSH = 0.1  # rad the hold reference lies beyond the press joints' position at the note-on
+
+
+def hold_reference(at_note_on: np.ndarray, hover: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Press-actuator reference that holds a key down gently: where the joints were at the
+    note-on, HOLD_PUSH further along the press direction (hover → goal)."""
+    direction = np.asarray(goal, dtype=float) - np.asarray(hover, dtype=float)
+    norm = float(np.linalg.norm(direction))
+    return np.asarray(at_note_on, dtype=float) + (HOLD_PUSH * direction / norm if norm > 0 else 0.0)
 CONTROL_DT = 0.002
 
 
@@ -179,37 +189,41 @@ class Presser:
         ctrl[:, acts] = frm + s[:, None] * (to - frm)
         return times, ctrl
 
-    def press_cycle(self, attempt: PressAttempt, hold: float, lift: float, freeze: float = FREEZE_AFTER
-                    ) -> tuple[PressAttempt, float]:
+    def press_cycle(self, attempt: PressAttempt, hold: float, lift: float
+                    ) -> tuple[PressAttempt, float, np.ndarray]:
         """Press, hold, lift — as a performance plays a note. The press runs as in
-        :meth:`press` until ``freeze`` s after its note-on (found by a first :meth:`press`),
-        where the reference stops, so the fingertip rests on the pressed key instead of
-        sweeping on and off its front; it is held ``hold`` s, then lifted back to the hover
-        pose along the quintic in ``lift`` s. Returns the attempt (velocity and delay filled
-        in; velocity 0 if the key did not stay down through the hold) and the time from
-        the lift's start to the note-off (NaN: none)."""
+        :meth:`press` until its note-on (found by a first :meth:`press`); the reference
+        then eases in HOLD_EASE s to where the press joints are, pushed HOLD_PUSH further
+        along the press — a gentle hold, for a deep reference would slide the fingertip
+        along the key and off its front —, holds ``hold`` s, and lifts back to the hover
+        pose along the quintic in ``lift`` s. Returns the attempt (velocity and delay
+        filled in; velocity 0 if the key did not stay down through the hold), the time from
+        the lift's start to the note-off (NaN: none), and the hold reference (press
+        actuators)."""
         first = self.press(attempt)
         if first.velocity == 0:
-            return first, float("nan")
+            return first, float("nan"), np.zeros(0)
         ctrl0, acts, goal = self._start(attempt)
         T = attempt.time_from_start
         sim = Simulator(self.scene, self.data)
         start = float(self.data.time)
-        times, ctrl = self._ramp(ctrl0, acts, ctrl0[acts], goal, T, until=first.duration_to_signal + freeze)
-        events = list(sim.track(times, ctrl, duration=times[-1] + hold).events)
+        times, ctrl = self._ramp(ctrl0, acts, ctrl0[acts], goal, T, until=first.duration_to_signal + FREEZE_AFTER)
+        events = list(sim.track(times, ctrl).events)
+        held_at = hold_reference(self.data.actuator_length[acts], ctrl0[acts], goal)
+        times, ctrl = self._ramp(ctrl0, acts, ctrl[-1, acts], held_at, HOLD_EASE)
+        events += sim.track(times, ctrl, duration=HOLD_EASE + hold).events
         lift_start = float(self.data.time)
-        frozen = ctrl[-1, acts]
-        times, ctrl = self._ramp(ctrl0, acts, frozen, ctrl0[acts], lift)
+        times, ctrl = self._ramp(ctrl0, acts, held_at, ctrl0[acts], lift)
         events += sim.track(times, ctrl, duration=lift + HOLD_AFTER).events
         mine = [e for e in events if e.note == attempt.key]
         others = len({e.note for e in events if e.on and e.note != attempt.key})
         held = (len(mine) >= 2 and mine[0].on and not mine[1].on and mine[1].time >= lift_start
                 and not any(e.on for e in mine[1:]))
         if not held:
-            return PressAttempt(**{**asdict(attempt), "others": others}), float("nan")
+            return PressAttempt(**{**asdict(attempt), "others": others}), float("nan"), held_at
         done = PressAttempt(**{**asdict(attempt), "velocity": int(mine[0].velocity),
                                "duration_to_signal": float(mine[0].time - start), "others": others})
-        return done, float(mine[1].time - lift_start)
+        return done, float(mine[1].time - lift_start), held_at
 
     def press(self, attempt: PressAttempt) -> PressAttempt:
         """Simulate one attempt; the attempt with its velocity, delay and stray notes filled in."""

@@ -8,6 +8,7 @@ alone. All of a hand's models live in one file.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import time
@@ -90,6 +91,7 @@ class PressParams:
     delay: float = math.nan
     release: float = math.nan
     expected_velocity: int = 0
+    hold: tuple[float, ...] = ()  # press-actuator reference that holds the key down (J3, J0 or J4)
 
 
 def _norm(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -201,10 +203,23 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
     return contents, metrics
 
 
+def weights_digest(contents: dict) -> str:
+    """SHA-256 over every finger's network weights (in a fixed order): a damaged file whose
+    zip structure survived still fails this check."""
+    h = hashlib.sha256()
+    for code in sorted(contents.get("fingers", {})):
+        f = contents["fingers"][code]
+        for state in [f.get("mdn_state", {})] + list(f.get("duration_states", [])):
+            for name in sorted(state):
+                h.update(name.encode())
+                h.update(state[name].detach().cpu().contiguous().numpy().tobytes())
+    return h.hexdigest()
+
+
 def save(contents: dict, path: str | Path) -> None:
-    """Write a model file atomically."""
+    """Write a model file atomically, with the digest of its weights."""
     with atomic_open(path, "wb") as fh:
-        torch.save(contents, fh)
+        torch.save({**contents, "weights_sha256": weights_digest(contents)}, fh)
 
 
 class PressModel:
@@ -251,6 +266,12 @@ class PressModel:
                               "train one for this hand")
         if contents.get("key_model") != key_model():
             raise ConfigError(f"{path} was trained on keys with other dimensions or sensing: retrain it for these keys")
+        try:
+            intact = contents.get("weights_sha256") == weights_digest(contents)
+        except (AttributeError, KeyError, TypeError):
+            intact = False
+        if not intact:
+            raise ConfigError(f"{path} is damaged (its weights do not match their checksum): retrain it")
         try:
             return cls(contents, str(path))
         except (KeyError, RuntimeError, TypeError) as exc:
@@ -324,7 +345,8 @@ class PressModel:
                 rows = self.calibration["fingers"][code]
                 v_in = float(rows["input"][k])
                 extra = {"delay": float(rows["delay"][k]), "release": float(rows["release"][k]),
-                         "expected_velocity": int(rows["played"][k])}
+                         "expected_velocity": int(rows["played"][k]),
+                         "hold": tuple(float(x) for x in rows.get("hold", [()] * (k + 1))[k])}
         p = self._most_likely(code, f, v_in)
         return PressParams(code, float(p.get("j2", 0.0)), float(p.get("j3", 0.0)), float(p.get("j4", 0.0)),
                            float(p["time_from_start"]), int(round(v)), v != velocity, **extra)
