@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from pianohand.evaluate import evaluate
+from pianohand.performance import keyboard_for
 from pianohand.plan import Planner
 from pianohand.scene import build_scene
 from pianohand.score import Note, Score
@@ -46,13 +47,14 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     score = piece(args.notes, args.seed)
-    scene = build_scene(keyboard="48-96")
+    scene = build_scene(keyboard=keyboard_for(score))  # as `pianohand play` simulates it
     t = time.perf_counter()
     planner = Planner(scene)
     setup = time.perf_counter() - t
     plan = planner.plan(score)
     rec = simulate(plan, scene)
     r = evaluate(plan, rec)
+    print(f"keyboard simulated: {scene.keyboard.describe()}")
     print(f"piece: {len(score)} notes, {score.duration:.1f} s written at {score.tempo:g} BPM; "
           f"played at {plan.played_tempo:.1f} BPM ({plan.duration:.1f} s)")
     print(f"planner setup (IK model, press model): {setup:.2f} s")

@@ -3,10 +3,10 @@ study fixes its fingers):
 
 * alle_meine_entchen.mid — the German children's song (traditional, public domain), 120 BPM;
 * c_major_scale.mid — C4 to C5 and back, quarter notes at 100 BPM;
-* chord_study.mid — triads and a four-note chord in and around the C position, 80 BPM;
+* chord_study.mid — triads in and around the C position, 80 BPM;
 * trill.mid (+ trill.txt: fingers 2 and 3) — D4-E4, 36 notes, eighths at 80 BPM;
-* legato_staccato.mid — C4-G4 legato (each note overlapping the next by 40 ms), then
-  G4-C4 staccato (each note held a third of its value), 90 BPM, fingers 1-5
+* legato_staccato.mid — D4-G4 legato (each note overlapping the next by 40 ms), then
+  G4-D4 staccato (each note held a third of its value), 90 BPM, fingers 2-5
   (legato_staccato.txt).
 
 Usage: python scripts/make_songs.py [--out assets/songs]
@@ -58,7 +58,7 @@ def c_major_scale() -> tuple[list, float]:
 
 def chord_study() -> tuple[list, float]:
     chords = [((C4, E4, G4), 2.0), ((D4, F4, A4), 2.0), ((E4, G4, B4), 2.0), ((C4, F4, A4), 2.0),
-              ((D4, G4, B4), 2.0), ((C4, E4, G4, C5), 4.0)]
+              ((D4, G4, B4), 2.0), ((C4, E4, G4), 4.0)]
     beat = 60.0 / 80.0
     t, out = 0.0, []
     for pitches, beats in chords:
@@ -73,15 +73,15 @@ def trill() -> tuple[list, float]:
 
 def legato_staccato() -> tuple[list, float]:
     beat = 60.0 / 90.0
-    out = [(k * beat, (k + 1) * beat + 0.04, p, 64) for k, p in enumerate((C4, D4, E4, F4, G4))]
-    t0 = 6 * beat
-    out += [(t0 + k * beat, t0 + k * beat + beat / 3, p, 64) for k, p in enumerate((G4, F4, E4, D4, C4))]
+    out = [(k * beat, (k + 1) * beat + 0.04, p, 60) for k, p in enumerate((D4, E4, F4, G4))]
+    t0 = 5 * beat
+    out += [(t0 + k * beat, t0 + k * beat + beat / 3, p, 60) for k, p in enumerate((G4, F4, E4, D4))]
     return out, 90.0
 
 
 FINGERS = {
     "trill": lambda notes: [2 if p == D4 else 3 for _, _, p, _ in notes],
-    "legato_staccato": lambda notes: [{C4: 1, D4: 2, E4: 3, F4: 4, G4: 5}[p] for _, _, p, _ in notes],
+    "legato_staccato": lambda notes: [{D4: 2, E4: 3, F4: 4, G4: 5}[p] for _, _, p, _ in notes],
 }
 SONGS = {"alle_meine_entchen": alle_meine_entchen, "c_major_scale": c_major_scale, "chord_study": chord_study,
          "trill": trill, "legato_staccato": legato_staccato}

@@ -64,12 +64,12 @@ def main() -> None:
             played = rec.notes_played()
             matched = {ri: ei for ri, ei, _, _ in r.matches}
             ref = plan.notes
-            for k in range(4):  # the legato half: each note should reach the next one's onset
+            for k in range(3):  # the legato half: each note should reach the next one's onset
                 a, b = matched.get(k), matched.get(k + 1)
                 if a is not None and b is not None:
                     print(f"  legato {k}->{k + 1}: overlap {(played[a][1] - played[b][0]) * 1e3:+.1f} ms "
                           f"(written {(ref[k].offset - ref[k + 1].onset) * 1e3:+.1f} ms)")
-            errs = [played[matched[k]][1] - ref[k].offset for k in range(5, 10) if k in matched]
+            errs = [played[matched[k]][1] - ref[k].offset for k in range(4, 8) if k in matched]
             print(f"  staccato releases vs written: {', '.join(f'{e * 1e3:+.1f}' for e in errs)} ms")
 
     trill = load_score(SONGS / "trill.mid")

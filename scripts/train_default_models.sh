@@ -10,5 +10,6 @@ data="${PIANOHAND_DATA:-$here/pianohand-out/press_data_builtin.csv}"
 mkdir -p "$(dirname "$data")"
 resume=""
 [ -s "$data" ] && resume="--resume"
-pianohand collect "$data" --count "$count" --workers "$workers" --seed 2019 --hand builtin $resume
+# Presses as fast as 0.08 s (the thesis: 0.2 s) reach velocities up to ~100 instead of ~60.
+pianohand collect "$data" --count "$count" --workers "$workers" --seed 2019 --hand builtin --time-range 0.08,1.75 $resume
 pianohand train-mdn "$data" --out "$here/assets/models/press_builtin.pt" --seed 2019

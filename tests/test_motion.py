@@ -429,3 +429,20 @@ def test_motion_never_imports_mujoco():
 
     code = "import sys, pianohand.motion; sys.exit('mujoco' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4), st.floats(0.0, 0.5))
+def test_stack_reproduces_its_parts_exactly(deltas, shift):
+    """Two PTPs on disjoint joints, one started later, stacked: every joint follows its
+    own part (at rest outside it), and the limits the parts keep still hold."""
+    lim = JointLimits.uniform(("a", "b", "c", "d"), 2.0, 10.0)
+    first = ptp(np.zeros(2), np.array(deltas[:2]), lim.subset(("a", "b")), joint_names=("a", "b"))
+    second = ptp(np.zeros(2), np.array(deltas[2:]), lim.subset(("c", "d")), joint_names=("c", "d"))
+    both = JointTrajectory.stack([(first, 0.0), (second, shift)], ("a", "b", "c", "d"))
+    t = np.linspace(0.0, both.end_time, 97)
+    got = both.sample(t).positions
+    assert np.allclose(got[:, :2], first.sample(t).positions, atol=1e-9)
+    # Knots closer than STACK_MERGE are merged: a part may move by up to that in time.
+    assert np.allclose(got[:, 2:], second.sample(np.clip(t - shift, 0.0, None)).positions, atol=5e-6)
+    assert both.limit_violation(lim, rtol=1e-6) is None

@@ -152,3 +152,24 @@ def test_play_cli_bad_files_one_line(tmp_path, make, words):
     r = CliRunner().invoke(app, ["play", str(song), "--out", str(tmp_path / "o")])
     assert r.exit_code == 2 and words in r.output and "Traceback" not in r.output
     assert len(r.output.strip().splitlines()) <= 2  # one message (rich may wrap it)
+
+
+def test_legato_overlaps_and_staccato_releases_on_time(planner):
+    """Fingers 2-5 in one hand position: legato notes (written 40 ms into the next) stay
+    down until the next has sounded; staccato notes are released within 10 ms of their
+    written offset."""
+    beat = 0.6
+    legato = [Note(k * beat, (k + 1) * beat + 0.04, p, 60, finger=f) for k, (p, f) in enumerate(((62, 2), (64, 3), (65, 4)))]
+    t0 = 4 * beat
+    staccato = [Note(t0 + k * beat, t0 + k * beat + 0.2, p, 60, finger=f) for k, (p, f) in enumerate(((67, 5), (65, 4), (64, 3)))]
+    plan = planner.plan(Score(tuple(legato + staccato), name="t"))
+    assert plan.tempo_factor == 1.0
+    rec = simulate(plan, planner.scene)
+    report = evaluate(plan, rec)
+    assert report.note_f1_50ms.f1 == 1.0
+    played = rec.notes_played()
+    match = {ri: ei for ri, ei, _, _ in report.matches}
+    for k in range(2):
+        assert played[match[k]][1] >= played[match[k + 1]][0]  # still down when the next sounds
+    for k in range(3, 6):
+        assert abs(played[match[k]][1] - plan.notes[k].offset) <= 0.010

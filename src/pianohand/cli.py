@@ -235,7 +235,7 @@ def play(
                                                        "if any; otherwise computed)."),
     model: Optional[str] = typer.Option(None, help="Press model file (default: the shipped one for the hand)."),
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
-    keyboard: str = typer.Option("auto", help="Keys to simulate: auto (the piece's range and an octave either "
+    keyboard: str = typer.Option("auto", help="Keys to simulate: auto (the piece's range and 7 keys either "
                                               "side), a preset or a range."),
     plot: Optional[str] = typer.Option(None, help="Write a planned-vs-played piano roll PNG here."),
     audio: Optional[str] = typer.Option(None, help="Write what the hand played as a WAV file here."),
@@ -346,16 +346,18 @@ def train_mdn(
     except OSError as exc:
         _fail(PianohandError(f"cannot write {out}: {exc.strerror}"))
     table = Table(title=f"press models (trained in {trained:.1f} s, {time.perf_counter() - t0:.1f} s in all)")
-    for col in ("finger", "rows", "sounded", "velocity range", "val NLL", "velocity MAE*", "duration median (ms)",
-                "duration p95 (ms)", "epochs"):
+    for col in ("finger", "rows", "sounded", "velocity range", "val NLL", "velocity MAE*", "delay median (ms)",
+                "delay p95 (ms)", "all presses: median / p95", "epochs"):
         table.add_column(col, justify="right")
     for m in metrics:
         table.add_row(m.finger, str(m.rows), str(m.sounded), f"{m.velocity_range[0]}-{m.velocity_range[1]}",
                       f"{m.val_nll:.3f}", f"{m.velocity_mae:.2f}", f"{m.duration_median_ms:.2f}",
-                      f"{m.duration_p95_ms:.2f}", str(m.epochs))
+                      f"{m.duration_p95_ms:.2f}", f"{m.duration_all_median_ms:.1f} / {m.duration_all_p95_ms:.1f}",
+                      str(m.epochs))
     console.print(table)
     console.print("* on held-out presses, judged by a forward model of the data; "
-                  "`python scripts/velocity_precision.py` measures it in simulation")
+                  "`python scripts/velocity_precision.py` measures it in simulation. Delay: held-out presses above "
+                  "velocity 1 (the sensor's floor, where keys creep through the switches), and all of them")
     if "calibration" in contents:
         from pianohand.press.calibrate import calibration_summary
 

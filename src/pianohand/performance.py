@@ -21,7 +21,7 @@ from pianohand.score.score import Score, fit_to_range, load_score
 from pianohand.sim import Recording, simulate
 
 DEFAULT_SONG = Path(__file__).resolve().parents[2] / "assets" / "songs" / "alle_meine_entchen.mid"
-KEYBOARD_MARGIN = 12  # semitones simulated beyond a piece's lowest and highest notes
+KEYBOARD_MARGIN = 7  # semitones simulated beyond a piece's lowest and highest notes (the hand's reach past its key)
 LOWEST, HIGHEST = 21, 108  # the 88-key piano
 
 

@@ -146,6 +146,7 @@ class Planner:
         self._mount_xy = [names.index(j) for j in scene.hand.mount_joints[:2]]
         self._mount_z = names.index(scene.hand.mount_joints[2])
         self._finger_joints = {f: [names.index(j) for j in scene.hand.finger(f).joints] for f in range(1, 6)}
+        self._moves: dict[tuple[bytes, bytes], JointTrajectory] = {}  # pieces return to the same poses
 
     # ----------------------------------------------------------------- poses
     def _press_joints(self, finger: int) -> tuple[list[int], "callable"]:
@@ -164,12 +165,17 @@ class Planner:
         """A hover pose with each finger of ``targets`` over its key (or the reason there is
         none), and the held notes it keeps.
 
-        One finger, nothing held: its press pose. Fingers held down (legato): an IK solve
-        that keeps their fingertips where they are, or — if none exists — the pose without
-        them (they are then released before the move). Several fingers: an IK solve with
+        One finger, nothing held: its press pose. Fingers held down (legato): the previous
+        pose with the new fingers in their press poses when the hand stands right for them,
+        else an IK solve that keeps the held fingertips where they are, or — if none
+        exists — the pose without them (they are then released before the move). Several fingers: an IK solve with
         every finger over its key, from the first finger's press pose."""
         styles = {f: ("angled" if f in angled else self.poses.style(f)) for f in targets}
         if held and previous is not None:
+            # Where the hand already stands right for the new fingers, they join the held ones.
+            kept = self._composite(previous, targets) if not angled else None
+            if kept is not None:
+                return kept, held
             holds = {f: self.ik.fingertip(previous, f) for f in held}
             r = self.ik.solve(targets, holds=holds, previous=previous, styles=styles)
             if r.success:
@@ -188,6 +194,19 @@ class Planner:
             composite = self._composite(start, targets)
             if composite is not None:
                 return composite, {}
+            fingers = {f: k for f, k in targets.items() if f != 1}
+            if 1 in targets and fingers:
+                # The fingers in their shared press pose, the thumb brought to its key.
+                f0 = next(iter(fingers))
+                try:
+                    base = self._composite(self.poses.hover(f0, fingers[f0]), fingers)
+                except ConfigError:
+                    base = None
+                if base is not None:
+                    r = self.ik.solve({1: targets[1]}, holds={f: self.ik.fingertip(base, f) for f in fingers},
+                                      previous=base, styles={1: styles[1]})
+                    if r.success:
+                        return r.q, {}
         r = self.ik.solve(targets, styles=styles, previous=start)
         return (r.q if r.success else r.reason), {}
 
@@ -328,25 +347,37 @@ class Planner:
                 self._fastest(required, written))
 
     def _move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:
-        """PTP from ``a`` to ``b``. When the mount travels far along the keyboard the hand goes over the keys:
-        up, across with its fingers as they were, into the new posture, down — four PTPs
-        blended at their junctions so that it does not stop."""
+        """PTP from ``a`` to ``b``. When the mount travels far along the keyboard the hand
+        goes over the keys: the mount up, across and down — three PTPs blended at their
+        junctions so that it does not stop — with the fingers as they were until the
+        descent, when they take their new posture (cached: pieces return to the same poses)."""
+        key = (a.tobytes(), b.tobytes())
+        if key not in self._moves:
+            if len(self._moves) > 4096:
+                self._moves.clear()
+            self._moves[key] = self._plan_move(a, b)
+        return self._moves[key]
+
+    def _plan_move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:
         names = self.ik.joint_names
         across_keys = self.scene.keyboard_pose.rotation()[:2, 0]
         travel = abs(float(np.dot(b[self._mount_xy] - a[self._mount_xy], across_keys)))
         if travel <= HOP:
             return ptp(a, b, self.limits, joint_names=names)
-        up_a, across, up_b = a.copy(), a.copy(), b.copy()
-        up_a[self._mount_z] += HOP_HEIGHT
+        # The mount goes up, across and down, blended (three joints, so blending is cheap);
+        # the rest of the hand changes posture as it comes down over the new keys.
         mount = list(self._mount_xy) + [self._mount_z]
-        across[mount] = b[mount]
-        across[self._mount_z] += HOP_HEIGHT
-        up_b[self._mount_z] += HOP_HEIGHT
-        waypoints = (a, up_a, across, up_b, b)
-        parts = [ptp(x, y, self.limits, joint_names=names) for x, y in zip(waypoints[:-1], waypoints[1:])]
+        rest = [i for i in range(len(names)) if i not in mount]
+        m_names, r_names = tuple(names[i] for i in mount), tuple(names[i] for i in rest)
+        up_a, top_b = a[mount].copy(), b[mount].copy()
+        up_a[2] += HOP_HEIGHT
+        top_b[2] += HOP_HEIGHT
+        legs = [ptp(x, y, self.limits, joint_names=m_names) for x, y in ((a[mount], up_a), (up_a, top_b), (top_b, b[mount]))]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", BlendWarning)  # a radius clamped to a short leg is fine
-            return blend(parts, HOP_BLEND, self.limits).trajectory
+            path = blend(legs, HOP_BLEND, self.limits).trajectory
+        posture = ptp(a[rest], b[rest], self.limits, joint_names=r_names)
+        return JointTrajectory.stack([(path, 0.0), (posture, max(0.0, path.duration - legs[-1].duration))], names)
 
     def _requirements(self, chords, notes, note_chord, delay, release):
         """The λ constraints and, per note, the chord before which it must be released.

@@ -1,7 +1,8 @@
 """The poses presses start from: one per finger and key colour, slid along the keyboard.
 
 Finger *f* presses a key of one colour from its IK hover pose over its reference key of
-that colour (:data:`~pianohand.hand.fingers.REFERENCE_KEYS`; fingers extended, as the
+that colour (the four fingers' white poses solved together, so they share the hand's
+pose) (:data:`~pianohand.hand.fingers.REFERENCE_KEYS`; fingers extended, as the
 thesis collected its presses, the thumb angled), slid by the mount so that the finger
 stands over the key exactly as it stood over the reference. Every joint is then the same
 relative to the key, so a press model learned on a few keys holds for all of them.
@@ -12,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from pianohand.errors import ConfigError
-from pianohand.hand.fingers import REFERENCE_KEYS, Finger, parse_finger
+from pianohand.hand.fingers import FINGERS, REFERENCE_KEYS, Finger, parse_finger
+from pianohand.hand.postures import finger_posture
 from pianohand.ik.solver import HandIK
 from pianohand.keyboard.notes import note_name
 
@@ -23,28 +25,53 @@ class PressPoses:
     def __init__(self, ik: HandIK):
         self.ik = ik
         self._refs: dict[tuple[Finger, int], np.ndarray] = {}
+        self._raised = {f: np.array(list(finger_posture(f, "raised").values())) for f in FINGERS}
 
     def style(self, finger: "Finger | int | str") -> str:
         return "angled" if parse_finger(finger).is_thumb else "extended"
 
+    def _solve(self, targets: dict[Finger, int]) -> np.ndarray:
+        """IK with ``targets`` over their keys, from the rest posture slid along the
+        keyboard until the fingertips are level with their keys on average — so that the
+        pose does not depend on where along its axis the keyboard stands (presets of
+        different ranges centre different keys)."""
+        start = self.ik.rest.copy()
+        along = self.ik.scene.keyboard_pose.rotation()[:2, 0]
+        xy = [self.ik.model.jnt_qposadr[self.ik.model.joint(j).id] for j in self.ik.hand.mount_joints[:2]]
+        gap = np.mean([(self.ik.target(f, k).point - self.ik.fingertip(start, f))[:2] for f, k in targets.items()], axis=0)
+        start[xy] += along * float(np.dot(gap, along))
+        r = self.ik.solve(targets, styles={f: self.style(f) for f in targets}, previous=start)
+        if not r.success:
+            keys = ", ".join(f"{f.number} on {note_name(k)}" for f, k in targets.items())
+            raise ConfigError(f"cannot hover fingers {keys}: {r.reason}")
+        return r.q
+
     def reference(self, finger: "Finger | int | str", black: bool) -> tuple[int, np.ndarray]:
-        """The finger's reference key of that colour and its hover pose there."""
+        """The finger's reference key of that colour and its hover pose there.
+
+        The four fingers share one pose over their white reference keys (solved together,
+        the others then raised), so that any of them over keys of one hand position stand
+        exactly as they pressed in the data; the thumb, and every black reference, is
+        solved alone."""
         f = parse_finger(finger)
         ref = REFERENCE_KEYS[f.number][int(black)]
         if (f, ref) not in self._refs:
-            # From the rest posture slid along the keyboard until the fingertip is level
-            # with the key, so that the pose does not depend on where along its axis the
-            # keyboard stands (presets of different ranges centre different keys).
-            start = self.ik.rest.copy()
-            along = self.ik.scene.keyboard_pose.rotation()[:2, 0]
-            xy = [self.ik.model.jnt_qposadr[self.ik.model.joint(j).id] for j in self.ik.hand.mount_joints[:2]]
-            gap = (self.ik.target(f, ref).point - self.ik.fingertip(start, f))[:2]
-            start[xy] += along * float(np.dot(gap, along))
-            r = self.ik.solve({f: ref}, styles={f: self.style(f)}, previous=start)
-            if not r.success:
-                raise ConfigError(f"cannot hover finger {f.number} over {note_name(ref)}: {r.reason}")
-            self._refs[(f, ref)] = r.q
+            if black or f.is_thumb:
+                self._refs[(f, ref)] = self._solve({f: ref})
+            else:
+                fingers = [g for g in FINGERS if not g.is_thumb]
+                shared = self._solve({g: REFERENCE_KEYS[g.number][0] for g in fingers})
+                for g in fingers:
+                    q = shared.copy()
+                    for other in fingers:
+                        if other != g:
+                            q[self._joints(other)] = self._raised[other]
+                    self._refs[(g, REFERENCE_KEYS[g.number][0])] = q
         return ref, self._refs[(f, ref)]
+
+    def _joints(self, f: Finger) -> list[int]:
+        return [self.ik.model.jnt_qposadr[self.ik.model.joint(self.ik.hand.prefix + j).id]
+                for j in finger_posture(f, "raised")]
 
     def hover(self, finger: "Finger | int | str", note: int) -> np.ndarray:
         """The kinematic configuration ``finger`` presses ``note`` from."""

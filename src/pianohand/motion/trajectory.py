@@ -11,6 +11,8 @@ from pianohand.errors import LimitViolation, TrajectoryError
 from pianohand.motion.limits import JointLimits
 from pianohand.motion.quintic import quintic_coefficients, quintic_evaluate
 
+STACK_MERGE = 1e-6  # s: knots of stacked parts closer than this are merged
+
 
 @dataclass(frozen=True)
 class JointState:
@@ -326,6 +328,45 @@ class JointTrajectory:
         return JointTrajectory(self.joint_names, tt[order], stack(self.positions, st.positions),
                                stack(self.velocities, st.velocities), stack(self.accelerations, st.accelerations),
                                stack(self.accelerations_before, st.accelerations))
+
+    @staticmethod
+    def stack(parts: Sequence[tuple["JointTrajectory", float]], joint_names: Sequence[str]) -> "JointTrajectory":
+        """One trajectory of ``joint_names`` from ``parts`` — (trajectory, start time) over
+        disjoint sets of those joints, each at rest before it starts and after it ends.
+        Exact up to STACK_MERGE in time: the knots are the union of every part's, and a
+        part's quintic between two of its knots is reproduced by the quintics between the
+        extra knots placed in it."""
+        names = tuple(joint_names)
+        index = {n: i for i, n in enumerate(names)}
+        seen: set[str] = set()
+        for traj, _ in parts:
+            if seen & set(traj.joint_names):
+                raise TrajectoryError("stacked trajectories must move disjoint joints")
+            seen |= set(traj.joint_names)
+        if seen != set(names):
+            raise TrajectoryError(f"stacked trajectories must cover every joint: missing {sorted(set(names) - seen)}")
+        knots = np.unique(np.concatenate([traj.times - traj.times[0] + t0 for traj, t0 in parts]))
+        # Knots closer than STACK_MERGE become one (a near-empty interval would be
+        # ill-conditioned); each part's knots are snapped to it.
+        keep = np.concatenate([[True], np.diff(knots) > STACK_MERGE])
+        knots = knots[keep]
+        n = knots.size
+        pos, vel, acc, before = (np.zeros((n, len(names))) for _ in range(4))
+        for traj, t0 in parts:
+            cols = [index[nm] for nm in traj.joint_names]
+            local = knots - t0 + traj.times[0]
+            # Snap to the part's own knots (the shift rounds), so each side is its own segment.
+            k = np.clip(np.searchsorted(traj.times, local), 1, traj.times.size - 1) if traj.times.size > 1 else None
+            if k is not None:
+                for cand in (traj.times[k - 1], traj.times[k]):
+                    local = np.where(np.abs(local - cand) <= STACK_MERGE, cand, local)
+            right, left = traj.sample(local, side="right"), traj.sample(local, side="left")
+            inside = (local >= traj.times[0]) & (local <= traj.times[-1])
+            pos[:, cols] = right.positions
+            vel[:, cols] = np.where(inside[:, None], right.velocities, 0.0)
+            acc[:, cols] = np.where(inside[:, None] & (local < traj.times[-1])[:, None], right.accelerations, 0.0)
+            before[:, cols] = np.where(inside[:, None] & (local > traj.times[0])[:, None], left.accelerations, 0.0)
+        return JointTrajectory(names, knots, pos, vel, acc, before)
 
     @staticmethod
     def concatenate(parts: Sequence["JointTrajectory"], atol: float = 1e-9) -> "JointTrajectory":

@@ -89,6 +89,7 @@ class CollectSettings:
     def header(self) -> dict[str, str]:
         d = {k: (",".join(map(str, v)) if isinstance(v, tuple) else str(v)) for k, v in asdict(self).items()}
         d["reference_keys"] = ",".join(f"{parse_finger(f).code}:{w}/{b}" for f, (w, b) in REFERENCE_KEYS.items())
+        d["reference_poses"] = "fingers 2-5 shared over white keys"
         d["pianohand"] = __version__
         return d
 

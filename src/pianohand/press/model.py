@@ -32,6 +32,7 @@ from pianohand.press.mdn import MDN, most_likely, nll
 FORMAT = "pianohand-press-model"
 FORMAT_VERSION = 2  # 2: the duration regressor predicts delay / time_from_start
 MIN_SOUNDED = 40  # rows a finger needs before it gets a model
+FLOOR_VELOCITY = 1  # the sensor's lowest velocity: slower keys read 1 too
 
 
 def key_model() -> dict:
@@ -70,9 +71,11 @@ class FingerMetrics:
     velocity_range: tuple[int, int]
     val_nll: float
     velocity_mae: float  # of most-likely presses, judged by a forward model of the data
-    duration_median_ms: float
+    duration_median_ms: float  # held-out presses above the sensor floor
     duration_p95_ms: float
     epochs: int
+    duration_all_median_ms: float = math.nan  # every held-out press
+    duration_all_p95_ms: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -166,12 +169,17 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         # The delay: an ensemble of the thesis' MLP, averaged (it halves the spread of
         # single fits); Huber loss, so the few presses that creep through the switches do
         # not pull the fit for all the others.
+        # Presses at the sensor's floor (velocity 1) crept through the switches: their
+        # note-on is a matter of servo settling. The regressor learns from every press (it
+        # must not extrapolate wildly for them); the metrics give the presses above the
+        # floor and all of them.
+        above = vel[:, 0] > FLOOR_VELOCITY
         dur_nets = []
         for k in range(settings.duration_ensemble):
             torch.manual_seed(settings.seed * 104729 + 31 * parse_finger(code).number + k)
             net = DurationMLP(params.shape[1])
-            _fit(net, lambda mod, a, b: torch.nn.functional.huber_loss(mod(a), b, delta=0.5), Y[tr], D[tr], Y[val],
-                 D[val], settings, gen, decay=True)
+            _fit(net, lambda mod, a, b: torch.nn.functional.huber_loss(mod(a), b, delta=0.5), Y[tr], D[tr],
+                 Y[val], D[val], settings, gen, decay=True)
             dur_nets.append(net.eval())
         # A forward model (parameters -> velocity) judges the MDN's presses on held-out targets.
         fwd = DurationMLP(params.shape[1])
@@ -181,10 +189,12 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
             ml = most_likely(mdn(X[val]))
             v_hat = fwd(ml).numpy() * xs[0] + xm[0]
             d_hat = (torch.stack([net(Y[val]) for net in dur_nets]).mean(0).numpy() * ds[0] + dm[0]) * params[val, -1]
-        err_ms = np.abs(d_hat - dur[val]) * 1e3
+        err_all = np.abs(d_hat - dur[val]) * 1e3
+        err_ms = err_all[above[val]]
         lo, hi = (int(round(v)) for v in np.percentile(vel[:, 0], [1, 99]))
         metrics.append(FingerMetrics(code, int(m.sum()), n, (lo, hi), val_nll, float(np.mean(np.abs(v_hat - vel[val, 0]))),
-                                     float(np.median(err_ms)), float(np.percentile(err_ms, 95)), ep))
+                                     float(np.median(err_ms)), float(np.percentile(err_ms, 95)), ep,
+                                     float(np.median(err_all)), float(np.percentile(err_all, 95))))
         out_fingers[code] = {
             "params": ["j4", "time_from_start"] if parse_finger(code).is_thumb else ["j2", "j3", "time_from_start"],
             "mdn_config": mdn.config(), "mdn_state": mdn.state_dict(),

@@ -14,6 +14,8 @@ never crosses inside a chord). Costs come from this hand's kinematics:
 * **no finger over the thumb** between consecutive chords (the thumb passing under a
   finger, as in a scale, costs a little);
 * **thumb off black keys** where possible;
+* **chords without the thumb** where possible — the thumb reaches a chord's key only from
+  a pose far from the one its presses were learned in;
 * **repeated finger** on a different key soon after: it must lift, move and press again.
 
 Notes whose finger the score gives keep it (states that contradict it are excluded).
@@ -40,10 +42,11 @@ TRAVEL_COST = 1.0  # per white-key width of hand travel
 MOVE_COST = 2.0  # per move of the hand at all: each needs a lift, a slide and a new press
 HURRY_COST = 0.25  # per white-key width per second lacking below 1 s between chords
 STRETCH_COST = 1.0  # per semitone beyond a pair's comfortable span
-SPREAD_COST = 0.5  # per white-key width the chord's fingers stand away from their reference spacing
+SPREAD_COST = 3.0  # per white-key width the chord's fingers stand away from their reference spacing
 CROSSING_COST = 50.0  # a finger over the thumb
 THUMB_UNDER_COST = 1.0  # the thumb under a finger (a hand shift, as in a scale)
 THUMB_BLACK_COST = 3.0
+THUMB_CHORD_COST = 8.0  # the thumb in a chord of two or more notes
 REPEAT_COST = 1.5  # same finger, other key, within REPEAT_WINDOW
 REPEAT_WINDOW = 0.5  # s
 
@@ -121,6 +124,10 @@ def _chord_states(chord: tuple[Note, ...], spans: Spans) -> _States:
         if not ok:
             continue
         cost += sum(THUMB_BLACK_COST for p, f in zip(pitches, combo) if f == 1 and is_black(p))
+        if len(combo) > 1:
+            # Measured on this hand: the thumb reaches a chord's key only from a pose far
+            # from the one its presses were learned in, and such chords often fail to sound.
+            cost += THUMB_CHORD_COST * (combo[0] == 1)
         offsets = [key_x(p) - key_x(REFERENCE_KEYS[f][int(is_black(p))]) for p, f in zip(pitches, combo)]
         cost += SPREAD_COST * (max(offsets) - min(offsets))
         row = np.full(5, -1)
