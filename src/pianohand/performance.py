@@ -77,6 +77,8 @@ def play(song: str | Path | None = None, out: str | Path | None = None, options:
     from pianohand.press.model import PressModel
     from pianohand.scene import build_scene
 
+    if options.port and (options.video or options.view):
+        raise ConfigError("--port plays live and keeps no frames: render --video or --view in a separate run")
     song = Path(song) if song is not None else DEFAULT_SONG
     out = Path(out) if out is not None else default_out(song)
     targets = {"midi": out / "played.mid", "report": out / "report.json"}

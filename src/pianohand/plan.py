@@ -1,15 +1,17 @@
 """Planning a performance: fingered notes → one joint reference for every actuator.
 
-For each chord (notes whose onsets coincide) the hand takes a hover pose — for one note
-the pressing finger's press pose (:mod:`pianohand.ik.poses`), for several an IK solve
-with all of them over their keys — and moves there from the previous pose with the
-synchronized PTP planner; a long move lifts the hand over the keys on the way, its three
-parts blended so that it does not stop. Fingers still holding a key (legato) keep their
-joints through the move when the hand shifts little. Each note's press comes from the
-:class:`~pianohand.press.model.PressModel` for its velocity and starts its delay before
-the onset, so that the note-on lands on it; the press reference stops at the note-on, is
-held to the note's offset (less the release delay, so the note-off lands on the offset)
-and lifts back along a quintic.
+Each chord (notes whose onsets coincide) gets a hover pose: for one note the pressing
+finger's press pose (:mod:`pianohand.ik.poses`), the pose its press model learned from;
+for several, their press poses combined when they stand in one hand position, else an
+IK solve; with fingers still holding keys (legato), the previous pose with the new
+fingers added, or an IK solve that holds the held fingertips. When that plan is too slow,
+runs of notes whose fingers keep their keys share one pose (a hand position). The hand
+moves between poses with the synchronized PTP planner; a long move lifts it over the
+keys, the mount's three legs blended so that it does not stop. Each note's press comes
+from the :class:`~pianohand.press.model.PressModel` for its velocity and starts its delay
+before the onset, so that the note-on lands on it; the press reference stops at the
+note-on, eases to a gentle hold, and lifts back along a quintic starting the release
+delay before the offset, so that the note-off lands on it.
 
 Tempo: the score's onsets are scaled by one factor λ for the whole piece (thesis
 eq. 3.5-3.6: the shortest whole note every segment fits into). ``tempo="score"`` plays
@@ -115,7 +117,7 @@ class _Chord:
     onset: float  # written, s
     pose: np.ndarray | None = None
     params: list[PressParams] = field(default_factory=list)
-    held: list[int] = field(default_factory=list)  # indices of earlier notes held through this chord's move
+    held: list[int] = field(default_factory=list)  # earlier notes (indices) held down through this chord
     move: JointTrajectory | None = None
 
     @property
@@ -147,6 +149,7 @@ class Planner:
         self._mount_z = names.index(scene.hand.mount_joints[2])
         self._finger_joints = {f: [names.index(j) for j in scene.hand.finger(f).joints] for f in range(1, 6)}
         self._moves: dict[tuple[bytes, bytes], JointTrajectory] = {}  # pieces return to the same poses
+        self._poses_cache: dict[tuple, np.ndarray | str] = {}
 
     # ----------------------------------------------------------------- poses
     def _press_joints(self, finger: int) -> tuple[list[int], "callable"]:
@@ -168,24 +171,35 @@ class Planner:
         One finger, nothing held: its press pose. Fingers held down (legato): the previous
         pose with the new fingers in their press poses when the hand stands right for them,
         else an IK solve that keeps the held fingertips where they are, or — if none
-        exists — the pose without them (they are then released before the move). Several fingers: an IK solve with
+        exists — the pose without them (they are then released before the move). Several
+        fingers: their press poses combined when they share a hand position; with the
+        thumb, the fingers combined and the thumb brought to its key; else an IK solve with
         every finger over its key, from the first finger's press pose."""
+        if not (held and previous is not None):
+            key = (tuple(sorted(targets.items())), tuple(sorted(angled)))
+            if key not in self._poses_cache:
+                self._poses_cache[key] = self._free_pose(targets, angled, previous)
+            return self._poses_cache[key], {}
         styles = {f: ("angled" if f in angled else self.poses.style(f)) for f in targets}
-        if held and previous is not None:
-            # Where the hand already stands right for the new fingers, they join the held ones.
-            kept = self._composite(previous, targets) if not angled else None
-            if kept is not None:
-                return kept, held
-            holds = {f: self.ik.fingertip(previous, f) for f in held}
-            r = self.ik.solve(targets, holds=holds, previous=previous, styles=styles)
-            if r.success:
-                return r.q, held
+        # Where the hand already stands right for the new fingers, they join the held ones.
+        kept = self._composite(previous, targets) if not angled else None
+        if kept is not None:
+            return kept, held
+        holds = {f: self.ik.fingertip(previous, f) for f in held}
+        r = self.ik.solve(targets, holds=holds, previous=previous, styles=styles)
+        if r.success:
+            return r.q, held
+        return self._free_pose(targets, angled, previous), {}
+
+    def _free_pose(self, targets: dict[int, int], angled: set[int], previous: np.ndarray | None) -> np.ndarray | str:
+        """The pose for ``targets`` with nothing held (see :meth:`_pose`), or the reason there is none."""
+        styles = {f: ("angled" if f in angled else self.poses.style(f)) for f in targets}
         first = next(iter(targets))
         if len(targets) == 1 and not angled:
             try:
-                return self.poses.hover(first, targets[first]), {}
+                return self.poses.hover(first, targets[first])
             except ConfigError as exc:
-                return str(exc), {}
+                return str(exc)
         try:
             start = self.poses.hover(first, targets[first])
         except ConfigError:
@@ -193,7 +207,7 @@ class Planner:
         if not angled:
             composite = self._composite(start, targets)
             if composite is not None:
-                return composite, {}
+                return composite
             fingers = {f: k for f, k in targets.items() if f != 1}
             if 1 in targets and fingers:
                 # The fingers in their shared press pose, the thumb brought to its key.
@@ -206,9 +220,9 @@ class Planner:
                     r = self.ik.solve({1: targets[1]}, holds={f: self.ik.fingertip(base, f) for f in fingers},
                                       previous=base, styles={1: styles[1]})
                     if r.success:
-                        return r.q, {}
+                        return r.q
         r = self.ik.solve(targets, styles=styles, previous=start)
-        return (r.q if r.success else r.reason), {}
+        return r.q if r.success else r.reason
 
     def _composite(self, base: np.ndarray, targets: dict[int, int]) -> np.ndarray | None:
         """``base`` (the first finger's press pose) with every other finger's joints from
