@@ -285,9 +285,8 @@ class Planner:
             fast = self._build(score, positions=True)
             if fast[-1] < built[-1]:
                 built = fast
-        kept, notes, note_chord, params, skipped, adjustments, delay, release, positions, fastest = built
+        kept, notes, note_chord, params, skipped, adjustments, delay, release, positions, cuts, fastest = built
         factor = self._tempo(fastest, want, score.tempo, strict)
-        cuts = self._requirements(kept, notes, note_chord, delay, release)[2]
         planned = self._schedule(kept, notes, note_chord, params, delay, release, factor, cuts)
         for pn in planned:
             if pn.shortened > 1e-4:
@@ -304,7 +303,8 @@ class Planner:
         """Poses, moves, press parameters and legato holds for every chord; with
         ``positions``, one pose per hand position. Returns the chords kept, the notes with
         their chord index and press parameters, the skipped notes, the adjustments, the
-        delays, whether positions were used, and the fastest tempo factor."""
+        delays, whether positions were used, the chord each note must be released before,
+        and the fastest tempo factor."""
         skipped = list(score.skipped)
         adjustments: list[str] = []
         chords = [_Chord(list(c), c[0].onset) for c in score.chords()]
@@ -356,8 +356,8 @@ class Planner:
             raise ConfigError(f"{score.name}: no note can be played ({skipped[0].reason if skipped else 'no notes'})")
         delay = np.array([_delay(self.press, p) for p in params])
         release = np.array([p.release if math.isfinite(p.release) else DEFAULT_RELEASE for p in params])
-        required, written, _ = self._requirements(kept, notes, note_chord, delay, release)
-        return (kept, notes, note_chord, params, skipped, adjustments, delay, release, positions,
+        required, written, cuts = self._requirements(kept, notes, note_chord, delay, release)
+        return (kept, notes, note_chord, params, skipped, adjustments, delay, release, positions, cuts,
                 self._fastest(required, written))
 
     def _move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:

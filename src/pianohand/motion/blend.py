@@ -198,10 +198,9 @@ def _feasible_window(first: JointTrajectory, second: JointTrajectory, tail: floa
     # best with large overlaps, reversing ones with small), so scan a grid first and then
     # bisect between the largest feasible overlap and the next larger one.
     grid = np.linspace(1.0, MIN_OVERLAP_FRACTION, OVERLAP_GRID) * largest
-    ok = [feasible(o, coarse) is not None for o in grid]
-    if not any(ok):
+    k = next((i for i, o in enumerate(grid) if feasible(o, coarse) is not None), None)  # the largest feasible
+    if k is None:
         return None, 0.0
-    k = ok.index(True)
     lo = hi = grid[k]
     if k > 0:
         hi = grid[k - 1]
