@@ -1,7 +1,7 @@
 """Velocity and acceleration limits that planned motion of a mounted hand respects.
 
 The mount's come from its axes. The hand's are set well inside what the position servos
-track with a small lag (a finger joint moving 1 rad in about 0.3 s): faster references
+track with a small lag (a finger joint moves 1 rad in 0.2 s): faster references
 would make the simulated joints lag the plan and so miss its timing.
 """
 

@@ -37,6 +37,7 @@ from pianohand.sim import Simulator
 COLUMNS = ("attempt", "finger", "key", "j2", "j3", "j4", "time_from_start", "velocity", "duration_to_signal", "others")
 HOLD_AFTER = 0.15  # s simulated after the waypoint is reached, for a late note-on
 CHUNK = 0.1  # s simulated between checks for the target's note-on
+CONTROL_DT = 0.002
 FREEZE_AFTER = 0.0  # s after the note-on that a played press's reference stops (later: it slides off)
 HOLD_EASE = 0.03  # s from the stopped press reference to the hold reference
 HOLD_PUSH = 0.1  # rad the hold reference lies beyond the press joints' position at the note-on
@@ -48,7 +49,6 @@ def hold_reference(at_note_on: np.ndarray, hover: np.ndarray, goal: np.ndarray) 
     direction = np.asarray(goal, dtype=float) - np.asarray(hover, dtype=float)
     norm = float(np.linalg.norm(direction))
     return np.asarray(at_note_on, dtype=float) + (HOLD_PUSH * direction / norm if norm > 0 else 0.0)
-CONTROL_DT = 0.002
 
 
 @dataclass(frozen=True)
