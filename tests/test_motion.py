@@ -445,4 +445,4 @@ def test_stack_reproduces_its_parts_exactly(deltas, shift):
     assert np.allclose(got[:, :2], first.sample(t).positions, atol=1e-9)
     # Knots closer than STACK_MERGE are merged: a part may move by up to that in time.
     assert np.allclose(got[:, 2:], second.sample(np.clip(t - shift, 0.0, None)).positions, atol=5e-6)
-    assert both.limit_violation(lim, rtol=1e-6) is None
+    assert both.limit_violation(lim, rtol=1e-4) is None  # merged knots shift a part by ≤ STACK_MERGE

@@ -7,7 +7,7 @@ IK solve; with fingers still holding keys (legato), the previous pose with the n
 fingers added, or an IK solve that holds the held fingertips. When that plan is too slow,
 runs of notes whose fingers keep their keys share one pose (a hand position). The hand
 moves between poses with the synchronized PTP planner; a long move lifts it over the
-keys, the mount's three legs blended so that it does not stop. Each note's press comes
+keys (the mount up, across and down). Each note's press comes
 from the :class:`~pianohand.press.model.PressModel` for its velocity and starts its delay
 before the onset, so that the note-on lands on it; the press reference stops at the
 note-on, eases to a gentle hold, and lifts back along a quintic starting the release
@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,7 +34,6 @@ from pianohand.hand.limits import hand_joint_limits
 from pianohand.ik import HandIK, HoverSpec
 from pianohand.ik.poses import PressPoses
 from pianohand.keyboard.notes import note_name
-from pianohand.motion.blend import BlendWarning, blend
 from pianohand.motion.limits import JointLimits
 from pianohand.motion.ptp import ptp
 from pianohand.motion.quintic import smoothstep5
@@ -57,7 +55,6 @@ MIN_HOLD = 0.03  # s a note sounds at least before its finger may lift
 MIN_IOI = 0.05  # s between consecutive onsets at the fastest (distinct notes, not a smear)
 HOP = 0.03  # m of mount travel along the keyboard above which the hand lifts over the keys
 HOP_HEIGHT = 0.015  # m
-HOP_BLEND = 0.05  # blend radius (joint space: rad and m) at the hop's waypoints
 COMPOSITE_TOLERANCE = 0.001  # m a fingertip of a composite hand pose may miss its hover point
 DEFAULT_RELEASE = 0.09  # s from the lift to the note-off when the press model has no calibration
 
@@ -362,9 +359,9 @@ class Planner:
 
     def _move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:
         """PTP from ``a`` to ``b``. When the mount travels far along the keyboard the hand
-        goes over the keys: the mount up, across and down — three PTPs blended at their
-        junctions so that it does not stop — with the fingers as they were until the
-        descent, when they take their new posture (cached: pieces return to the same poses)."""
+        goes over the keys: the mount up, across and down, three PTPs, with the fingers as
+        they were until the descent, when they take their new posture (cached: pieces
+        return to the same poses)."""
         key = (a.tobytes(), b.tobytes())
         if key not in self._moves:
             if len(self._moves) > 4096:
@@ -378,8 +375,8 @@ class Planner:
         travel = abs(float(np.dot(b[self._mount_xy] - a[self._mount_xy], across_keys)))
         if travel <= HOP:
             return ptp(a, b, self.limits, joint_names=names)
-        # The mount goes up, across and down, blended (three joints, so blending is cheap);
-        # the rest of the hand changes posture as it comes down over the new keys.
+        # The mount goes up, across and down; the rest of the hand changes posture as it
+        # comes down over the new keys.
         mount = list(self._mount_xy) + [self._mount_z]
         rest = [i for i in range(len(names)) if i not in mount]
         m_names, r_names = tuple(names[i] for i in mount), tuple(names[i] for i in rest)
@@ -387,9 +384,10 @@ class Planner:
         up_a[2] += HOP_HEIGHT
         top_b[2] += HOP_HEIGHT
         legs = [ptp(x, y, self.limits, joint_names=m_names) for x, y in ((a[mount], up_a), (up_a, top_b), (top_b, b[mount]))]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", BlendWarning)  # a radius clamped to a short leg is fine
-            path = blend(legs, HOP_BLEND, self.limits).trajectory
+        # Not blended: legs at full speed leave no room for a blend window within the limits
+        # (measured: no junction blends at 80-100 % speed, and legs slowed to 70 % so that
+        # they blend take longer than these unblended ones).
+        path = JointTrajectory.concatenate([leg for leg in legs if leg.duration > 0] or legs[:1])
         posture = ptp(a[rest], b[rest], self.limits, joint_names=r_names)
         return JointTrajectory.stack([(path, 0.0), (posture, max(0.0, path.duration - legs[-1].duration))], names)
 

@@ -333,9 +333,9 @@ class JointTrajectory:
     def stack(parts: Sequence[tuple["JointTrajectory", float]], joint_names: Sequence[str]) -> "JointTrajectory":
         """One trajectory of ``joint_names`` from ``parts`` — (trajectory, start time) over
         disjoint sets of those joints, each at rest before it starts and after it ends.
-        Exact up to STACK_MERGE in time: the knots are the union of every part's, and a
-        part's quintic between two of its knots is reproduced by the quintics between the
-        extra knots placed in it."""
+        Exact up to STACK_MERGE in time (so a part's accelerations may move by a few parts
+        in 10⁵): the knots are the union of every part's, and a part's quintic between two
+        of its knots is reproduced by the quintics between the extra knots placed in it."""
         names = tuple(joint_names)
         index = {n: i for i, n in enumerate(names)}
         seen: set[str] = set()
