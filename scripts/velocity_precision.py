@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from pianohand.fileio import atomic_open
-from pianohand.press.collect import CollectSettings, PressAttempt, Presser
+from pianohand.press.collect import CollectSettings, PressAttempt, Presser, hover_settings
 from pianohand.press.model import PressModel
 from pianohand.scene import build_scene
 
@@ -38,8 +38,7 @@ def main() -> None:
     args = ap.parse_args()
     model = PressModel.load(args.model) if args.model else PressModel.default()
     head = model.contents.get("data_header", {})
-    hover = {k: float(head[k]) for k in ("height", "thumb_height", "white_depth", "black_depth") if k in head}
-    presser = Presser(build_scene(keyboard=args.keyboard), CollectSettings(keyboard=args.keyboard, **hover))
+    presser = Presser(build_scene(keyboard=args.keyboard), CollectSettings(keyboard=args.keyboard, **hover_settings(head)))
     rows = []
     for finger, key in KEYS.items():
         if finger not in model.fingers:

@@ -171,14 +171,13 @@ def test_calibration_picks_the_press_that_played_closest(trained):
 def test_shipped_calibration_replays_in_simulation():
     """A calibrated press, simulated afresh from its press pose, plays what the model says."""
     from pianohand.hand.fingers import REFERENCE_KEYS
-    from pianohand.press.calibrate import HOVER_KEYS
-    from pianohand.press.collect import PressAttempt, Presser
+    from pianohand.press.collect import HOVER_FIELDS, PressAttempt, Presser
     from pianohand.scene import build_scene
 
     model = PressModel.default()
     head = model.contents["data_header"]
     presser = Presser(build_scene(keyboard="60-84"),
-                      CollectSettings(keyboard="60-84", **{k: float(head[k]) for k in HOVER_KEYS}))
+                      CollectSettings(keyboard="60-84", **{k: float(head[k]) for k in HOVER_FIELDS}))
     key = REFERENCE_KEYS[3][0] + 12  # an octave above the calibrated key: the press pose slides
     p = model.press_params("mf", 40)
     played, release, held_at = presser.press_cycle(PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start),

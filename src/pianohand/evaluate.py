@@ -111,14 +111,6 @@ def _stats_ms(values) -> dict:
     return {"median": float(np.median(a)), "p95": float(np.percentile(a, 95)), "max": float(a.max()), "n": int(a.size)}
 
 
-def _skip_kind(reason: str) -> str:
-    for key, kind in (("outside the keyboard", "outside the keyboard"), ("more notes than fingers", "more notes than fingers"),
-                      ("unreachable", "unreachable"), ("wider than", "span too wide"), ("already sounding", "duplicate")):
-        if key in reason:
-            return kind
-    return "other"
-
-
 def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) -> Report:
     """Compare what the keyboard emitted with what the plan expected."""
     import mir_eval
@@ -143,7 +135,7 @@ def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) ->
         sel = [abs(m[3]) for m in matches if lo <= reference[m[0]][3] <= hi]
         if sel:
             by_bin[f"{lo}-{hi}"] = {"mae": float(np.mean(sel)), "n": len(sel)}
-    kinds = Counter(_skip_kind(s.reason) for s in plan.skipped)
+    kinds = Counter(s.kind for s in plan.skipped)
     return Report(
         notes_planned=len(reference), notes_played=len(played),
         note_f1_50ms=note_scores(reference, played, onset_tolerance),

@@ -39,8 +39,8 @@ from pianohand.motion.ptp import ptp
 from pianohand.motion.quintic import smoothstep5
 from pianohand.motion.timing import whole_note_length
 from pianohand.motion.trajectory import JointTrajectory
-from pianohand.press.calibrate import HOVER_KEYS, LIFT_TIME
-from pianohand.press.collect import FREEZE_AFTER, HOLD_EASE
+from pianohand.press.calibrate import LIFT_TIME
+from pianohand.press.collect import FREEZE_AFTER, HOLD_EASE, hover_settings
 from pianohand.press.model import PressModel, PressParams
 from pianohand.scene import Scene
 from pianohand.score.fingering import Spans, assign_fingers
@@ -113,7 +113,6 @@ class _Chord:
     notes: list[Note]
     onset: float  # written, s
     pose: np.ndarray | None = None
-    params: list[PressParams] = field(default_factory=list)
     held: list[int] = field(default_factory=list)  # earlier notes (indices) held down through this chord
     move: JointTrajectory | None = None
 
@@ -132,7 +131,7 @@ class Planner:
         self.scene = scene
         self.press = press_model or PressModel.default(scene.hand.model)
         head = self.press.contents.get("data_header", {})
-        spec = HoverSpec(**{k: float(head[k]) for k in HOVER_KEYS if k in head})
+        spec = HoverSpec(**hover_settings(head))
         self.ik = HandIK(scene, spec)
         self.poses = PressPoses(self.ik)
         self.spans = spans or Spans.default(scene.hand.model)
@@ -332,13 +331,13 @@ class Planner:
             else:
                 pose, held = self._pose({n.finger: n.pitch for n in chord.notes}, angled, previous, held)
             if isinstance(pose, str):
-                skipped += [Skip(n, f"{note_name(n.pitch)} with finger {n.finger}: unreachable ({pose})")
+                skipped += [Skip(n, f"{note_name(n.pitch)} with finger {n.finger}: unreachable ({pose})", "unreachable")
                             for n in chord.notes]
                 continue
             chord.pose = pose
             chord.held = sorted(held.values())
-            chord.params = [self.press.press_params(n.finger, n.velocity) for n in chord.notes]
-            for n, p in zip(chord.notes, chord.params):
+            for n in chord.notes:
+                p = self.press.press_params(n.finger, n.velocity)
                 if p.clamped:
                     adjustments.append(f"{note_name(n.pitch)} at {n.onset:.2f} s: velocity {n.velocity} is outside "
                                        f"finger {n.finger}'s range, played at {p.velocity}")
@@ -399,9 +398,7 @@ class Planner:
         note whose finger (or hand) the next chord needs must have sounded MIN_HOLD and
         been lifted before that chord's move. Written durations are not constraints: a
         note is released early, and the report says so, when the next chord needs it."""
-        lead = np.zeros(len(chords))
-        for i, k in enumerate(note_chord):
-            lead[k] = max(lead[k], delay[i])
+        lead = _leads(note_chord, delay, len(chords))
         onset = np.array([c.onset for c in chords])
         move = np.array([c.move.duration if c.move is not None else 0.0 for c in chords])
         required, written = [], []
@@ -446,9 +443,7 @@ class Planner:
     def _schedule(self, chords, notes, note_chord, params, delay, release, factor, need_by) -> list[PlannedNote]:
         first = min(c.onset for c in chords)
         origin = LEAD_IN + max(delay) - factor * first
-        lead = {}
-        for j, k in enumerate(note_chord):
-            lead[k] = max(lead.get(k, 0.0), delay[j])
+        lead = _leads(note_chord, delay, len(chords))
         planned = []
         for i, n in enumerate(notes):
             onset = origin + factor * n.onset
@@ -517,6 +512,13 @@ class Planner:
 def _hold_joints(hold: tuple[float, ...]) -> np.ndarray:
     """Press-actuator values (J3, J0) or (J4,) as the joints a press moves (J3, J2, J1 = J0/2)."""
     return np.array([hold[0], hold[1] / 2, hold[1] / 2]) if len(hold) == 2 else np.array(hold)
+
+
+def _leads(note_chord: list[int], delay: np.ndarray, n_chords: int) -> np.ndarray:
+    """Per chord, the longest press delay among its notes: how early its first press starts."""
+    lead = np.zeros(n_chords)
+    np.maximum.at(lead, np.asarray(note_chord, dtype=int), delay)
+    return lead
 
 
 def _delay(model: PressModel, p: PressParams) -> float:

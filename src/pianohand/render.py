@@ -56,8 +56,13 @@ def synthesize(notes: Sequence[tuple[float, float, int, int]], duration: float, 
         env = env * np.where(held, 1.0, np.exp(-(t - (off - on)) / 0.08))  # damper after the note-off
         start = int(on * rate)
         out[start:start + length] += amp * tone * env
-    peak = np.max(np.abs(out)) if out.size else 0.0
-    return out / peak * 0.8 if peak > 0 else out
+    return _normalized(out)
+
+
+def _normalized(samples: np.ndarray, level: float = 0.8) -> np.ndarray:
+    """``samples`` scaled so their peak is ``level`` (silence stays silent)."""
+    peak = np.max(np.abs(samples)) if samples.size else 0.0
+    return samples / peak * level if peak > 0 else samples
 
 
 def write_wav(samples: np.ndarray, path: str | Path, rate: int = SAMPLE_RATE) -> None:
@@ -86,9 +91,7 @@ def render_audio(recording, path: str | Path, soundfont: str | None = None, rate
             inst = pretty_midi.Instrument(program=0)
             inst.notes = [pretty_midi.Note(velocity=v, pitch=p, start=a, end=b) for a, b, p, v in notes]
             pm.instruments.append(inst)
-            samples = pm.fluidsynth(fs=rate, sf2_path=sf2)
-            peak = np.max(np.abs(samples)) if samples.size else 0.0
-            write_wav(samples / peak * 0.8 if peak > 0 else samples, path, rate)
+            write_wav(_normalized(pm.fluidsynth(fs=rate, sf2_path=sf2)), path, rate)
             return f"fluidsynth ({Path(sf2).name})"
         except (ImportError, OSError):
             pass

@@ -21,7 +21,6 @@ from pianohand.hand.fingers import REFERENCE_KEYS, parse_finger
 HOLD = 0.6  # s a calibrated press holds its key before the lift (it must stay down)
 LIFT_TIME = 0.08  # s from the pressed waypoint back to the hover pose
 INPUT_STEP = 2  # MIDI velocity between calibrated MDN inputs
-HOVER_KEYS = ("height", "thumb_height", "white_depth", "black_depth")  # collection settings of the hover pose
 
 
 @dataclass(frozen=True)
@@ -92,13 +91,13 @@ def calibrate_contents(contents: dict, settings: CalibrationSettings = Calibrati
                        progress: Callable[[], None] | None = None) -> dict:
     """A model file's contents with a ``calibration`` measured in the scene its data was
     collected in (hand, keyboard and hover pose from the collection's header)."""
-    from pianohand.press.collect import CollectSettings, Presser
+    from pianohand.press.collect import CollectSettings, Presser, hover_settings
     from pianohand.press.model import PressModel
     from pianohand.scene import build_scene
 
     head = contents.get("data_header", {})
     collect = CollectSettings(hand=head.get("hand", "builtin"), keyboard=head.get("keyboard", "53-72"),
-                              **{k: float(head[k]) for k in HOVER_KEYS if k in head})
+                              **hover_settings(head))
     presser = Presser(build_scene(keyboard=collect.keyboard, hand=collect.hand), collect)
     model = PressModel({k: v for k, v in contents.items() if k != "calibration"})
     return {**contents, "calibration": calibrate(model, presser, settings=settings, progress=progress)}

@@ -38,6 +38,8 @@ COLUMNS = ("attempt", "finger", "key", "j2", "j3", "j4", "time_from_start", "vel
 HOLD_AFTER = 0.15  # s simulated after the waypoint is reached, for a late note-on
 CHUNK = 0.1  # s simulated between checks for the target's note-on
 CONTROL_DT = 0.002
+#: Collection settings that place the hover pose (a planner must hover as the data was collected).
+HOVER_FIELDS = ("height", "thumb_height", "white_depth", "black_depth")
 FREEZE_AFTER = 0.0  # s after the note-on that a played press's reference stops (later: it slides off)
 HOLD_EASE = 0.03  # s from the stopped press reference to the hold reference
 HOLD_PUSH = 0.1  # rad the hold reference lies beyond the press joints' position at the note-on
@@ -85,6 +87,12 @@ class CollectSettings:
                 raise ConfigError(f"{name} must be (low, high) with low ≤ high, got {(lo, hi)}")
         if self.time_range[0] <= 0:
             raise ConfigError("time_from_start must be positive")
+
+    def hover_spec(self):
+        """The :class:`~pianohand.ik.HoverSpec` these presses hover by."""
+        from pianohand.ik import HoverSpec
+
+        return HoverSpec(**{k: getattr(self, k) for k in HOVER_FIELDS})
 
     def header(self) -> dict[str, str]:
         d = {k: (",".join(map(str, v)) if isinstance(v, tuple) else str(v)) for k, v in asdict(self).items()}
@@ -136,12 +144,10 @@ class Presser:
     _states: dict = field(default_factory=dict, init=False)
 
     def __post_init__(self) -> None:
-        from pianohand.ik import HandIK, HoverSpec
+        from pianohand.ik import HandIK
         from pianohand.ik.poses import PressPoses
 
-        self.ik = HandIK(self.scene, HoverSpec(height=self.settings.height, white_depth=self.settings.white_depth,
-                                               black_depth=self.settings.black_depth,
-                                               thumb_height=self.settings.thumb_height))
+        self.ik = HandIK(self.scene, self.settings.hover_spec())
         self.poses = PressPoses(self.ik)
         self._state_size = mujoco.mj_stateSize(self.scene.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         self.data = mujoco.MjData(self.scene.model)
@@ -255,6 +261,12 @@ def _worker(args: tuple) -> list[list]:
     settings, indices = args
     presser = Presser(build_scene(keyboard=settings.keyboard, hand=settings.hand), settings)
     return [presser.press(draw(settings, i)).row() for i in indices]
+
+
+def hover_settings(header: dict[str, str]) -> dict[str, float]:
+    """The hover-pose settings a collection's header gives (keyword arguments for
+    :class:`CollectSettings` or :class:`~pianohand.ik.HoverSpec`)."""
+    return {k: float(header[k]) for k in HOVER_FIELDS if k in header}
 
 
 def read_header(path: str | Path) -> dict[str, str]:

@@ -215,7 +215,7 @@ def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], lis
         seen, keep = set(), []
         for n in notes:
             if n.pitch in seen:
-                skipped.append(Skip(n, f"{note_name(n.pitch)} is already sounding in this chord"))
+                skipped.append(Skip(n, f"{note_name(n.pitch)} is already sounding in this chord", "duplicate"))
             else:
                 seen.add(n.pitch)
                 keep.append(n)
@@ -224,7 +224,8 @@ def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], lis
         # Keep the outer voices (bass and melody); drop inner notes.
         inner = notes[1:-1]
         drop = set(id(n) for n in inner[: len(notes) - len(FINGERS)])
-        skipped += [Skip(n, f"chord of {len(chord)} notes: more notes than fingers") for n in notes if id(n) in drop]
+        skipped += [Skip(n, f"chord of {len(chord)} notes: more notes than fingers", "more notes than fingers")
+                    for n in notes if id(n) in drop]
         notes = [n for n in notes if id(n) not in drop]
     while notes and not len(states_of(tuple(notes))):
         if any(n.finger is not None for n in notes) and len(states_of(tuple(replace(n, finger=None) for n in notes))):
@@ -234,6 +235,6 @@ def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], lis
             break
         span = notes[-1].pitch - notes[0].pitch
         skipped.append(Skip(notes[1] if len(notes) > 2 else notes[0],
-                            f"chord spans {span} semitones: wider than this hand reaches"))
+                            f"chord spans {span} semitones: wider than this hand reaches", "span too wide"))
         notes.remove(skipped[-1].note)
     return tuple(notes), skipped

@@ -19,6 +19,9 @@ import numpy as np
 from pianohand.errors import ConfigError
 from pianohand.keyboard.notes import note_name, parse_note
 
+#: The kinds of reason a note is skipped for.
+SKIP_KINDS = ("outside the keyboard", "more notes than fingers", "span too wide", "duplicate", "unreachable", "other")
+
 #: Notes whose onsets lie closer than this are one chord (s).
 CHORD_TOLERANCE = 0.03
 
@@ -42,10 +45,12 @@ class Note:
 
 @dataclass(frozen=True)
 class Skip:
-    """A note that will not be played, and why."""
+    """A note that will not be played, why (for a person), and the kind of reason (for
+    counting: one of SKIP_KINDS)."""
 
     note: Note
     reason: str
+    kind: str = "other"
 
 
 @dataclass(frozen=True)
@@ -184,7 +189,8 @@ def fit_to_range(score: Score, low: int, high: int, fit: bool = False) -> Score:
             keep.append(n)
         else:
             name = note_name(n.pitch) if 0 <= n.pitch <= 127 else str(n.pitch)
-            skip.append(Skip(n, f"{name} is outside the keyboard ({note_name(low)}-{note_name(high)})"))
+            skip.append(Skip(n, f"{name} is outside the keyboard ({note_name(low)}-{note_name(high)})",
+                             "outside the keyboard"))
     return score.with_notes(keep, skip)
 
 
