@@ -296,6 +296,42 @@ def play(
 
 
 @app.command()
+def experiment(
+    name: str = typer.Argument(..., help="velocity, timing, note-values, trill, piece, localize, reach, or all."),
+    reps: Optional[int] = typer.Option(None, min=1, help="Repetitions (default: the thesis' count)."),
+    seed: int = typer.Option(2019, help="Seed of the keyboard placements (and the localization's hidden poses)."),
+    out: str = typer.Option("pianohand-out/experiments", help="Folder for NAME.csv, NAME.json and NAME.png."),
+    quick: bool = typer.Option(False, "--quick", help="A small run that checks the outputs (one repetition, "
+                                                      "fewer targets)."),
+    docs: str = typer.Option("docs/results.md", help="With `all`: the results page to regenerate."),
+) -> None:
+    """Run an experiment of the thesis' chapter 4 (or all, regenerating docs/results.md)."""
+    import time
+    from pathlib import Path
+
+    try:
+        from pianohand.experiments import EXPERIMENTS, Settings, experiment as find, run
+        from pianohand.experiments.results import write_results
+
+        chosen = list(EXPERIMENTS.values()) if name == "all" else [find(name)]
+        settings = Settings(out=Path(out), reps=reps, seed=seed, quick=quick)
+        t0 = time.perf_counter()
+        with _progress() as bar:
+            for exp in chosen:
+                task = bar.add_task(exp.name, total=exp.steps(settings) or None)
+                summary = run(exp, settings, lambda n, task=task: bar.advance(task, n))
+                console.print(f"{exp.name}: wrote {Path(out) / summary['files']['csv']}, .json, .png "
+                              f"({summary['wall_seconds']:.0f} s)")
+        if name == "all":
+            page = write_results(out, docs)
+            console.print(f"all experiments: {time.perf_counter() - t0:.0f} s; wrote {page}")
+    except PianohandError as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(PianohandError(f"cannot write the outputs: {exc.strerror} ({exc.filename}); choose another --out"))
+
+
+@app.command()
 def ports() -> None:
     """List the MIDI output ports `pianohand play --port` can send to."""
     try:

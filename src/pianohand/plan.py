@@ -17,7 +17,9 @@ Tempo: the score's onsets are scaled by one factor λ for the whole piece (thesi
 eq. 3.5-3.6: the shortest whole note every segment fits into). ``tempo="score"`` plays
 as written when the hand is fast enough, and otherwise slows down just enough;
 ``"max"`` plays as fast as the hand can; a number plays at that many BPM if it can.
-``strict`` fails instead of slowing down.
+``strict`` fails instead of slowing down. Without ``scaling`` (the thesis' execution
+without trajectory scaling, Fig. 4.8 and 4.15), each chord is played as soon as the hand
+can after the one before, whatever the score's rhythm.
 """
 
 from __future__ import annotations
@@ -259,8 +261,8 @@ class Planner:
         return runs
 
     # ------------------------------------------------------------------ plan
-    def plan(self, score: Score, tempo: "str | float" = "score", strict: bool = False) -> Plan:
-        """The plan for ``score`` (see the module doc for ``tempo`` and ``strict``).
+    def plan(self, score: Score, tempo: "str | float" = "score", strict: bool = False, scaling: bool = True) -> Plan:
+        """The plan for ``score`` (see the module doc for ``tempo``, ``strict`` and ``scaling``).
 
         Every note is first planned from its finger's own press pose — the pose its press
         model was learned and calibrated from, so velocities and note times are the
@@ -281,14 +283,22 @@ class Planner:
             fast = self._build(score, positions=True)
             if fast[-1] < built[-1]:
                 built = fast
-        kept, notes, note_chord, params, skipped, adjustments, delay, release, positions, cuts, fastest = built
-        factor = self._tempo(fastest, want, score.tempo, strict)
-        planned = self._schedule(kept, notes, note_chord, params, delay, release, factor, cuts)
+        kept, notes, note_chord, params, skipped, adjustments, delay, release, positions, cuts, at, fastest = built
+        if scaling:
+            factor = self._tempo(fastest, want, score.tempo, strict)
+            at = factor * np.array([c.onset for c in kept])
+        else:
+            mode, factor = "unscaled", 1.0
+            span = kept[-1].onset - kept[0].onset
+            if span > 1e-9:
+                factor = float(at[-1] - at[0]) / span  # the tempo it comes out at, for the report
+        planned = self._schedule(kept, notes, note_chord, params, delay, release, at, 1.0 if not scaling else factor,
+                                 cuts)
         for pn in planned:
             if pn.shortened > 1e-4:
                 adjustments.append(f"{note_name(pn.note.pitch)} at {pn.note.onset:.2f} s released "
                                    f"{pn.shortened * 1e3:.0f} ms early to free finger {pn.note.finger}")
-        times, q = self._sample(kept, planned, factor)
+        times, q = self._sample(kept, planned)
         ctrl = q @ self.A.T + self.c
         plan = Plan(self.ik.joint_names, times, q, ctrl, tuple(planned), tuple(skipped), factor, score.tempo, mode,
                     fastest, adjustments=tuple(adjustments), info={"score": score.name, "hand_positions": positions})
@@ -352,9 +362,9 @@ class Planner:
             raise ConfigError(f"{score.name}: no note can be played ({skipped[0].reason if skipped else 'no notes'})")
         delay = np.array([_delay(self.press, p) for p in params])
         release = np.array([p.release if math.isfinite(p.release) else DEFAULT_RELEASE for p in params])
-        required, written, cuts = self._requirements(kept, notes, note_chord, delay, release)
+        required, written, pairs, cuts = self._requirements(kept, notes, note_chord, delay, release)
         return (kept, notes, note_chord, params, skipped, adjustments, delay, release, positions, cuts,
-                self._fastest(required, written))
+                _earliest(len(kept), required, pairs), self._fastest(required, written))
 
     def _move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:
         """PTP from ``a`` to ``b``. When the mount travels far along the keyboard the hand
@@ -393,7 +403,8 @@ class Planner:
     def _requirements(self, chords, notes, note_chord, delay, release):
         """The λ constraints and, per note, the chord before which it must be released.
 
-        Returns (required, written, need_by): ``λ · written[j] ≥ required[j]`` for every j —
+        Returns (required, written, pairs, need_by): ``λ · written[j] ≥ required[j]`` for
+        every j, written[j] being the time from chord ``pairs[j][0]`` to chord ``pairs[j][1]`` —
         a chord's press needs the previous chord sounded, the hand moved and settled; a
         note whose finger (or hand) the next chord needs must have sounded MIN_HOLD and
         been lifted before that chord's move. Written durations are not constraints: a
@@ -401,11 +412,12 @@ class Planner:
         lead = _leads(note_chord, delay, len(chords))
         onset = np.array([c.onset for c in chords])
         move = np.array([c.move.duration if c.move is not None else 0.0 for c in chords])
-        required, written = [], []
+        required, written, pairs = [], [], []
         for k in range(1, len(chords)):
             # Without a move the fingers press independently; onsets stay MIN_IOI apart.
             required.append(max(MIN_IOI, AFTER_HIT + move[k] + SETTLE + lead[k] if move[k] > 0 else 0.0))
             written.append(onset[k] - onset[k - 1])
+            pairs.append((k - 1, k))
         need_by: list[int | None] = [None] * len(notes)
         for i, n in enumerate(notes):
             # The first later chord that needs this finger, or moves the hand.
@@ -417,8 +429,9 @@ class Planner:
                     # The finger comes to rest at its hover pose (SETTLE) before it presses again.
                     required.append(MIN_HOLD + self.lift + move[k] + SETTLE + lead[k])
                     written.append(onset[k] - n.onset)
+                    pairs.append((note_chord[i], k))
                     break
-        return np.array(required), np.array(written), need_by
+        return np.array(required), np.array(written), pairs, need_by
 
     @staticmethod
     def _fastest(required: np.ndarray, written: np.ndarray) -> float:
@@ -440,20 +453,20 @@ class Planner:
             return fastest
         return want
 
-    def _schedule(self, chords, notes, note_chord, params, delay, release, factor, need_by) -> list[PlannedNote]:
-        first = min(c.onset for c in chords)
-        origin = LEAD_IN + max(delay) - factor * first
+    def _schedule(self, chords, notes, note_chord, params, delay, release, at, factor, need_by) -> list[PlannedNote]:
+        """Notes at their chords' times ``at`` (relative), held ``factor`` times as long as written."""
+        origin = LEAD_IN + max(delay) - float(np.min(at))
         lead = _leads(note_chord, delay, len(chords))
         planned = []
         for i, n in enumerate(notes):
-            onset = origin + factor * n.onset
-            offset = origin + factor * n.offset
+            onset = origin + at[note_chord[i]] + factor * (n.onset - chords[note_chord[i]].onset)
+            offset = onset + factor * n.duration
             shortened = 0.0
             k = need_by[i]
             if k is not None:
                 c = chords[k]
                 move = c.move.duration if c.move is not None else 0.0
-                latest = origin + factor * c.onset - lead[k] - move - SETTLE - self.lift + release[i]
+                latest = origin + at[k] - lead[k] - move - SETTLE - self.lift + release[i]
                 if offset > latest:
                     shortened = offset - latest
                     offset = latest
@@ -463,7 +476,7 @@ class Planner:
                                        note_chord[i], shortened))
         return planned
 
-    def _sample(self, chords, planned, factor) -> tuple[np.ndarray, np.ndarray]:
+    def _sample(self, chords, planned) -> tuple[np.ndarray, np.ndarray]:
         end = max(p.offset for p in planned) + self.lift + TAIL
         dt = 1.0 / self.control_rate
         times = np.arange(0.0, end + dt / 2, dt)
@@ -509,6 +522,18 @@ class Planner:
         return times, q
 
 
+def _earliest(n_chords: int, required: np.ndarray, pairs: list[tuple[int, int]]) -> np.ndarray:
+    """Chord times (from the first) when each chord is played as soon as every constraint
+    ``t[b] - t[a] ≥ required`` allows (pairs run forward: a < b)."""
+    t = np.zeros(n_chords)
+    into: dict[int, list[tuple[int, float]]] = {}
+    for (a, b), r in zip(pairs, required):
+        into.setdefault(b, []).append((a, float(r)))
+    for b in range(1, n_chords):
+        t[b] = max(t[a] + r for a, r in into[b])
+    return t
+
+
 def _hold_joints(hold: tuple[float, ...]) -> np.ndarray:
     """Press-actuator values (J3, J0) or (J4,) as the joints a press moves (J3, J2, J1 = J0/2)."""
     return np.array([hold[0], hold[1] / 2, hold[1] / 2]) if len(hold) == 2 else np.array(hold)
@@ -540,6 +565,6 @@ def _tempo_mode(tempo: "str | float") -> tuple[str, float | None]:
 
 
 def plan_performance(score: Score, scene: Scene, press_model: PressModel | None = None, tempo: "str | float" = "score",
-                     strict: bool = False) -> Plan:
+                     strict: bool = False, scaling: bool = True) -> Plan:
     """Plan ``score`` on ``scene`` (see :class:`Planner`)."""
-    return Planner(scene, press_model).plan(score, tempo=tempo, strict=strict)
+    return Planner(scene, press_model).plan(score, tempo=tempo, strict=strict, scaling=scaling)

@@ -108,10 +108,10 @@ class _States:
         return len(self.fingers)
 
 
-def _chord_states(chord: tuple[Note, ...], spans: Spans) -> _States:
+def _chord_states(chord: tuple[Note, ...], spans: Spans, allowed: tuple[int, ...] = FINGERS) -> _States:
     pitches = [n.pitch for n in chord]
     fingers, costs, positions, under = [], [], [], []
-    for combo in itertools.combinations(FINGERS, len(chord)):
+    for combo in itertools.combinations(allowed, len(chord)):
         if any(n.finger is not None and n.finger != f for n, f in zip(chord, combo)):
             continue
         cost, ok = 0.0, True
@@ -164,17 +164,18 @@ def _transitions(terms: tuple[np.ndarray, np.ndarray, np.ndarray], gap: float) -
     return cost + REPEAT_COST * repeats if gap < REPEAT_WINDOW else cost
 
 
-def assign_fingers(score: Score, spans: Spans | None = None) -> Score:
-    """The score with a finger on every note (given ones kept). Notes no finger
-    assignment can play (chords of more than five notes, spans beyond reach) are skipped
-    with the reason."""
+def assign_fingers(score: Score, spans: Spans | None = None, fingers: "tuple[int, ...] | None" = None) -> Score:
+    """The score with a finger on every note (given ones kept), chosen among ``fingers``
+    (default all five) for the notes without one. Notes no finger assignment can play
+    (chords of more than five notes, spans beyond reach) are skipped with the reason."""
     spans = spans or Spans.default()
+    allowed = tuple(sorted(set(fingers or FINGERS) | {n.finger for n in score.notes if n.finger is not None}))
     cache: dict = {}
 
     def states_of(chord: tuple[Note, ...]) -> _States:
         sig = tuple((n.pitch, n.finger) for n in chord)
         if sig not in cache:
-            cache[sig] = _chord_states(chord, spans)
+            cache[sig] = _chord_states(chord, spans, allowed)
         return cache[sig]
 
     chords, skipped = [], []
