@@ -3,7 +3,9 @@ study fixes its fingers):
 
 * alle_meine_entchen.mid — the German children's song (traditional, public domain), 120 BPM;
 * c_major_scale.mid — C4 to C5 and back, quarter notes at 100 BPM;
-* chord_study.mid — triads in and around the C position, 80 BPM;
+* chord_study.mid — triads in and around the C position (root positions and two
+  inversions spanning a sixth), 80 BPM;
+* triads.mid — root-position triads I ii iii IV V I of the C position, 80 BPM;
 * trill.mid (+ trill.txt: fingers 2 and 3) — D4-E4, 36 notes, eighths at 80 BPM;
 * legato_staccato.mid — D4-G4 legato (each note overlapping the next by 40 ms), then
   G4-D4 staccato (each note held a third of its value), 90 BPM, fingers 2-5
@@ -21,7 +23,7 @@ import pretty_midi
 
 from pianohand.fileio import atomic_open
 
-C4, D4, E4, F4, G4, A4, B4, C5 = 60, 62, 64, 65, 67, 69, 71, 72
+C4, D4, E4, F4, G4, A4, B4, C5, D5 = 60, 62, 64, 65, 67, 69, 71, 72, 74
 
 
 def _song(notes: list[tuple[float, float, int, int]], bpm: float) -> pretty_midi.PrettyMIDI:
@@ -56,15 +58,24 @@ def c_major_scale() -> tuple[list, float]:
     return _sequence([(p, 1.0) for p in up + up[-2::-1]], 100.0), 100.0
 
 
-def chord_study() -> tuple[list, float]:
-    chords = [((C4, E4, G4), 2.0), ((D4, F4, A4), 2.0), ((E4, G4, B4), 2.0), ((C4, F4, A4), 2.0),
-              ((D4, G4, B4), 2.0), ((C4, E4, G4), 4.0)]
-    beat = 60.0 / 80.0
+def _chords(chords: list[tuple[tuple[int, ...], float]], bpm: float = 80.0) -> tuple[list, float]:
+    beat = 60.0 / bpm
     t, out = 0.0, []
     for pitches, beats in chords:
         out += [(t, t + 0.9 * beats * beat, p, 60) for p in pitches]
         t += beats * beat
-    return out, 80.0
+    return out, bpm
+
+
+def chord_study() -> tuple[list, float]:
+    return _chords([((C4, E4, G4), 2.0), ((D4, F4, A4), 2.0), ((E4, G4, B4), 2.0), ((C4, F4, A4), 2.0),
+                    ((D4, G4, B4), 2.0), ((C4, E4, G4), 4.0)])
+
+
+def triads() -> tuple[list, float]:
+    """Root-position triads on the C position's degrees: I ii iii IV V I."""
+    return _chords([((C4, E4, G4), 2.0), ((D4, F4, A4), 2.0), ((E4, G4, B4), 2.0), ((F4, A4, C5), 2.0),
+                    ((G4, B4, D5), 2.0), ((C4, E4, G4), 4.0)])
 
 
 def trill() -> tuple[list, float]:
@@ -84,7 +95,7 @@ FINGERS = {
     "legato_staccato": lambda notes: [{D4: 2, E4: 3, F4: 4, G4: 5}[p] for _, _, p, _ in notes],
 }
 SONGS = {"alle_meine_entchen": alle_meine_entchen, "c_major_scale": c_major_scale, "chord_study": chord_study,
-         "trill": trill, "legato_staccato": legato_staccato}
+         "triads": triads, "trill": trill, "legato_staccato": legato_staccato}
 
 
 def write_fingering(path: Path, notes: list, fingers: list[int]) -> None:

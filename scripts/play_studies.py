@@ -2,7 +2,8 @@
 
 * Alle meine Entchen at its written tempo (F1, onset and velocity errors) and the
   highest tempo at which F1 stays 1.0 (from --tempo max down in 5 BPM steps);
-* the C-major scale, the chord study and the legato/staccato study at their tempi, with
+* the C-major scale, the chord study, the root-position triads and the legato/staccato
+  study at their tempi (chords rehearsed when off their press poses), with
   the legato overlaps and the staccato releases measured against the score;
 * the D4-E4 trill with fingers 2 and 3: the shortest inter-onset interval at which F1
   stays >= 0.95 (planned strictly, so the interval is the one asked for).
@@ -56,10 +57,15 @@ def main() -> None:
     print(f"  highest tempo with F1 = 1.0: {bpm:.1f} BPM (the hand's fastest plan: {fastest.played_tempo:.1f} BPM; "
           "thesis ~85 BPM)")
 
-    for name in ("c_major_scale", "chord_study", "legato_staccato"):
+    for name in ("c_major_scale", "chord_study", "triads", "legato_staccato"):
         score = load_score(SONGS / f"{name}.mid")
         plan, rec, r = run(planner, score)
         line(name, plan, r)
+        if plan.info["untrained_chords"]:
+            print(f"  {plan.info['untrained_chords']} chords off their press poses, rehearsed: {plan.info['rehearsed']}")
+            for a in plan.adjustments:
+                if "rehearsed" in a:
+                    print(f"  {a}")
         if name == "legato_staccato":
             played = rec.notes_played()
             matched = {ri: ei for ri, ei, _, _ in r.matches}

@@ -227,6 +227,10 @@ def play(
     tempo: str = typer.Option("score", help="score (as written, slowed only if too fast), max (as fast as the "
                                             "hand can), or a BPM."),
     strict: bool = typer.Option(False, "--strict", help="Fail instead of slowing down a passage that is too fast."),
+    rehearse: Optional[bool] = typer.Option(None, "--rehearse/--no-rehearse", help="Simulate each chord whose fingers "
+                                            "stand off their press poses alone first: measured delays and holds, "
+                                            "another fingering if it does not sound cleanly (default: when a piece "
+                                            "has at most 32 such chords)."),
     track: Optional[str] = typer.Option(None, help="Play one track: its index or name (default: all but drums)."),
     channel: Optional[int] = typer.Option(None, min=0, max=15, help="Play one MIDI channel."),
     transpose: int = typer.Option(0, help="Semitones to shift every note."),
@@ -249,7 +253,7 @@ def play(
     try:
         from pianohand.performance import DEFAULT_SONG, PlayOptions, play as run_play
 
-        options = PlayOptions(tempo=tempo, strict=strict, track=track, channel=channel, transpose=transpose, fit=fit,
+        options = PlayOptions(tempo=tempo, strict=strict, rehearse=rehearse, track=track, channel=channel, transpose=transpose, fit=fit,
                               fingering=fingering, model=model, hand=hand, keyboard=keyboard, force=force, plot=plot,
                               audio=audio, video=video, port=port, view=view)
         with _progress() as bar:
@@ -290,6 +294,10 @@ def play(
     if perf.plan.tempo_factor > 1.0 + 1e-9 and perf.plan.tempo_mode == "score":
         console.print(f"slowed down to {r.played_tempo:.1f} BPM ({perf.plan.tempo_factor:.2f}x the written durations): "
                       "the hand cannot play it faster")
+    untrained = perf.plan.info.get("untrained_chords", 0)
+    if untrained and not perf.plan.info.get("rehearsed"):
+        console.print(f"{untrained} chords stand in poses the press model was not learned in; --rehearse "
+                      "simulates them first and may finger them otherwise (slower planning)")
     if "audio" in perf.info:
         console.print(f"audio by the {perf.info['audio']}")
     console.print(f"wrote {', '.join(str(p) for p in perf.files.values())}")

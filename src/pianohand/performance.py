@@ -29,6 +29,7 @@ LOWEST, HIGHEST = 21, 108  # the 88-key piano
 class PlayOptions:
     tempo: "str | float" = "score"
     strict: bool = False
+    rehearse: bool | None = None  # rehearse chords off their press poses (pianohand.rehearse); None: if few
     track: "int | str | None" = None
     channel: int | None = None
     transpose: int = 0
@@ -95,7 +96,7 @@ def play(song: str | Path | None = None, out: str | Path | None = None, options:
     keyboard = keyboard_for(score) if options.keyboard == "auto" else options.keyboard
     scene = build_scene(keyboard=keyboard, hand=options.hand)
     model = PressModel.load(options.model, hand=options.hand) if options.model else PressModel.default(options.hand)
-    plan = Planner(scene, model).plan(score, tempo=options.tempo, strict=options.strict)
+    plan = Planner(scene, model, rehearse=options.rehearse).plan(score, tempo=options.tempo, strict=options.strict)
     if options.port:
         from pianohand.live import play_live
 

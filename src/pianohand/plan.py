@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -42,10 +42,11 @@ from pianohand.motion.quintic import smoothstep5
 from pianohand.motion.timing import whole_note_length
 from pianohand.motion.trajectory import JointTrajectory
 from pianohand.press.calibrate import LIFT_TIME
-from pianohand.press.collect import FREEZE_AFTER, HOLD_EASE, hover_settings
+from pianohand.press.collect import FREEZE_AFTER, HOLD_EASE, hold_reference, hover_settings
 from pianohand.press.model import PressModel, PressParams
+from pianohand.rehearse import Rehearsal, rehearse
 from pianohand.scene import Scene
-from pianohand.score.fingering import Spans, assign_fingers
+from pianohand.score.fingering import Spans, assign_fingers, chord_fingerings
 from pianohand.score.score import Note, Score, Skip, fit_to_range
 
 CONTROL_RATE = 500.0  # Hz
@@ -57,6 +58,7 @@ MIN_HOLD = 0.03  # s a note sounds at least before its finger may lift
 MIN_IOI = 0.05  # s between consecutive onsets at the fastest (distinct notes, not a smear)
 HOP = 0.03  # m of mount travel along the keyboard above which the hand lifts over the keys
 HOP_HEIGHT = 0.015  # m
+AUTO_REHEARSE = 32  # chords off their press poses up to which a piece is rehearsed by default
 COMPOSITE_TOLERANCE = 0.001  # m a fingertip of a composite hand pose may miss its hover point
 DEFAULT_RELEASE = 0.09  # s from the lift to the note-off when the press model has no calibration
 
@@ -127,7 +129,7 @@ class Planner:
     """Plans performances for one scene and press model (IK and poses cached across calls)."""
 
     def __init__(self, scene: Scene, press_model: PressModel | None = None, spans: Spans | None = None,
-                 control_rate: float = CONTROL_RATE):
+                 control_rate: float = CONTROL_RATE, rehearse: bool | None = None):
         if control_rate <= 0:
             raise ConfigError(f"control rate must be positive, got {control_rate}")
         self.scene = scene
@@ -148,6 +150,10 @@ class Planner:
         self._finger_joints = {f: [names.index(j) for j in scene.hand.finger(f).joints] for f in range(1, 6)}
         self._moves: dict[tuple[bytes, bytes], JointTrajectory] = {}  # pieces return to the same poses
         self._poses_cache: dict[tuple, np.ndarray | str] = {}
+        # Rehearse chords whose fingers do not all stand in their press poses: True, False,
+        # or None — when a piece has at most AUTO_REHEARSE of them.
+        self.rehearse = rehearse
+        self._rehearsals: dict[tuple, Rehearsal] = {}
 
     # ----------------------------------------------------------------- poses
     def _press_joints(self, finger: int) -> tuple[list[int], "callable"]:
@@ -276,14 +282,15 @@ class Planner:
             raise ConfigError(f"{score.name} has no notes to play")
         mode, bpm = _tempo_mode(tempo)
         score = fit_to_range(score, kb.lowest, kb.highest)
+        given = frozenset((n.onset, n.pitch) for n in score.notes if n.finger is not None)
         score = assign_fingers(score, self.spans)
         want = None if mode == "max" else (1.0 if mode == "score" else score.tempo / bpm)
-        built = self._build(score, positions=False)
-        if want is None or built[-1] > want * (1 + 1e-9):
-            fast = self._build(score, positions=True)
-            if fast[-1] < built[-1]:
-                built = fast
-        kept, notes, note_chord, params, skipped, adjustments, delay, release, positions, cuts, at, fastest = built
+        rehearsed = bool(self.rehearse)
+        built = self._built(score, want, given, rehearsed)
+        if self.rehearse is None and 0 < built[8][1] <= AUTO_REHEARSE:
+            built, rehearsed = self._built(score, want, given, True), True
+        kept, notes, note_chord, params, skipped, adjustments, delay, release, (positions, untrained), cuts, at, fastest \
+            = built
         if scaling:
             factor = self._tempo(fastest, want, score.tempo, strict)
             at = factor * np.array([c.onset for c in kept])
@@ -301,11 +308,22 @@ class Planner:
         times, q = self._sample(kept, planned)
         ctrl = q @ self.A.T + self.c
         plan = Plan(self.ik.joint_names, times, q, ctrl, tuple(planned), tuple(skipped), factor, score.tempo, mode,
-                    fastest, adjustments=tuple(adjustments), info={"score": score.name, "hand_positions": positions})
+                    fastest, adjustments=tuple(adjustments), info={"score": score.name, "hand_positions": positions,
+                          "untrained_chords": untrained, "rehearsed": rehearsed})
         plan.planning_seconds = time.perf_counter() - t0
         return plan
 
-    def _build(self, score: Score, positions: bool) -> tuple:
+    def _built(self, score: Score, want: float | None, given: frozenset, rehearse: bool) -> tuple:
+        """The plan of every note from its own press pose, or — when that is slower than
+        ``want`` — in hand positions if those are faster (see :meth:`_build`)."""
+        built = self._build(score, False, given, rehearse)
+        if want is None or built[-1] > want * (1 + 1e-9):
+            fast = self._build(score, True, given, rehearse)
+            if fast[-1] < built[-1]:
+                built = fast
+        return built
+
+    def _build(self, score: Score, positions: bool, given: frozenset, rehearse: bool) -> tuple:
         """Poses, moves, press parameters and legato holds for every chord; with
         ``positions``, one pose per hand position. Returns the chords kept, the notes with
         their chord index and press parameters, the skipped notes, the adjustments, the
@@ -321,8 +339,11 @@ class Planner:
         previous = None
         down: set[int] = set()  # notes of the previous chord, or held through it
         run_of = {}
+        run_end = {}
+        untrained_chords = 0  # chords whose fingers do not all stand in their press poses
         for first, end, mapping in (self._positions(chords) if positions else
                                     [(j, j + 1, {n.finger: n.pitch for n in c.notes}) for j, c in enumerate(chords)]):
+            run_end[first] = end
             for j in range(first, end):
                 run_of[j] = (first, mapping)
         run_pose: dict[int, np.ndarray | None] = {}
@@ -344,10 +365,19 @@ class Planner:
                 skipped += [Skip(n, f"{note_name(n.pitch)} with finger {n.finger}: unreachable ({pose})", "unreachable")
                             for n in chord.notes]
                 continue
+            chord_params = [self.press.press_params(n.finger, n.velocity) for n in chord.notes]
+            untrained = len(chord.notes) > 1 and not all(self._trained(pose, n) for n in chord.notes)
+            untrained_chords += untrained
+            if rehearse and untrained:
+                # The chord's own pose (not a hand position's), nothing held, no finger given:
+                # another fingering may be tried.
+                free = (not held and not any((n.onset, n.pitch) in given for n in chord.notes)
+                        and (run_pose[first] is not pose or run_end[first] == first + 1))
+                pose, chord_params = self._rehearsed(chord, pose, chord_params, angled, previous,
+                                                     [notes[i].pitch for i in held.values()], free, adjustments)
             chord.pose = pose
             chord.held = sorted(held.values())
-            for n in chord.notes:
-                p = self.press.press_params(n.finger, n.velocity)
+            for n, p in zip(chord.notes, chord_params):
                 if p.clamped:
                     adjustments.append(f"{note_name(n.pitch)} at {n.onset:.2f} s: velocity {n.velocity} is outside "
                                        f"finger {n.finger}'s range, played at {p.velocity}")
@@ -363,8 +393,81 @@ class Planner:
         delay = np.array([_delay(self.press, p) for p in params])
         release = np.array([p.release if math.isfinite(p.release) else DEFAULT_RELEASE for p in params])
         required, written, pairs, cuts = self._requirements(kept, notes, note_chord, delay, release)
-        return (kept, notes, note_chord, params, skipped, adjustments, delay, release, positions, cuts,
-                _earliest(len(kept), required, pairs), self._fastest(required, written))
+        return (kept, notes, note_chord, params, skipped, adjustments, delay, release, (positions, untrained_chords),
+                cuts, _earliest(len(kept), required, pairs), self._fastest(required, written))
+
+    def _trained(self, pose: np.ndarray, note: Note) -> bool:
+        """Whether ``note``'s finger stands in ``pose`` as in its own press pose (every
+        joint but the mount's slides the same, the fingertip within COMPOSITE_TOLERANCE):
+        its press then plays as its press model learned."""
+        try:
+            own = self.poses.hover(note.finger, note.pitch)
+        except ConfigError:
+            return False
+        same = np.ones(len(pose), bool)
+        same[self._mount_xy] = False
+        others = [i for f, idx in self._finger_joints.items() if f != note.finger for i in idx]
+        same[others] = False
+        return (float(np.max(np.abs(pose[same] - own[same]))) < 1e-9 and
+                float(np.linalg.norm(self.ik.fingertip(pose, note.finger) - self.ik.fingertip(own, note.finger)))
+                < COMPOSITE_TOLERANCE)
+
+    def _rehearsal(self, pose: np.ndarray, notes: list[Note], params: list[PressParams], ignore: list[int]
+                   ) -> Rehearsal:
+        delays = [_delay(self.press, p) for p in params]
+        key = (pose.tobytes(), tuple((n.finger, n.pitch) for n in notes), tuple(params), tuple(ignore))
+        if key not in self._rehearsals:
+            if len(self._rehearsals) > 4096:
+                self._rehearsals.clear()
+            self._rehearsals[key] = rehearse(self, pose, notes, params, delays, ignore)
+        return self._rehearsals[key]
+
+    def _rehearsed(self, chord: _Chord, pose: np.ndarray, params: list[PressParams], angled: set[int],
+                   previous: np.ndarray | None, ignore: list[int], free: bool, adjustments: list[str]
+                   ) -> tuple[np.ndarray, list[PressParams]]:
+        """The chord's pose and press parameters after rehearsing it (:mod:`pianohand.rehearse`):
+        the delays its notes showed replace the model's. When it does not sound cleanly
+        and ``free``, its other fingerings are rehearsed, cheapest first, and the first
+        that does is taken (``chord.notes`` refingered); the adjustments say so."""
+        r = self._rehearsal(pose, chord.notes, params, ignore)
+        names = "-".join(note_name(n.pitch) for n in chord.notes)
+        if not r.clean and free and len(chord.notes) > 1:
+            was = tuple(chord.fingers)
+            for combo in chord_fingerings(tuple(replace(n, finger=None) for n in chord.notes), self.spans):
+                if combo == was:
+                    continue
+                alt = [replace(n, finger=f) for n, f in zip(chord.notes, combo)]
+                alt_pose, _ = self._pose({n.finger: n.pitch for n in alt}, angled, previous, {})
+                if isinstance(alt_pose, str):
+                    continue
+                alt_params = [self.press.press_params(n.finger, n.velocity) for n in alt]
+                alt_r = self._rehearsal(alt_pose, alt, alt_params, ignore)
+                if alt_r.clean:
+                    adjustments.append(f"{names} at {chord.onset:.2f} s fingered {'-'.join(map(str, combo))} instead "
+                                       f"of {'-'.join(map(str, was))}: {_faults(chord.notes, r)} when rehearsed")
+                    chord.notes, pose, params, r = alt, alt_pose, alt_params, alt_r
+                    break
+        if not r.clean:
+            adjustments.append(f"{names} at {chord.onset:.2f} s with fingers {'-'.join(map(str, chord.fingers))}: "
+                               f"{_faults(chord.notes, r)} when rehearsed alone")
+        return pose, [replace(p, delay=d, expected_velocity=v, hold=self._hold_in(pose, n, p, at)) if v > 0 else p
+                      for n, p, d, v, at in zip(chord.notes, params, r.delay, r.velocity, r.at_note_on)]
+
+    def _hold_in(self, pose: np.ndarray, note: Note, params: PressParams, at_note_on: tuple[float, ...]
+                 ) -> tuple[float, ...]:
+        """The hold reference for ``note`` pressed from ``pose``, as calibration makes it
+        (where the press actuators were at the note-on, HOLD_PUSH further along the
+        press), in the convention of :class:`PressParams` (relative to the finger's own
+        press pose, which :meth:`_sample` shifts back onto ``pose``)."""
+        idx, goal_of = self._press_joints(note.finger)
+        try:
+            own = self.poses.hover(note.finger, note.pitch)[idx]
+        except ConfigError:
+            own = pose[idx]
+        base = pose[idx]
+        act = (lambda j: j) if len(idx) == 1 else (lambda j: np.array([j[0], j[1] + j[2]]))
+        held = hold_reference(np.asarray(at_note_on), act(base), act(base + goal_of(params) - own))
+        return tuple(float(x) for x in held - act(base) + act(own))
 
     def _move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:
         """PTP from ``a`` to ``b``. When the mount travels far along the keyboard the hand
@@ -522,6 +625,15 @@ class Planner:
         return times, q
 
 
+def _faults(notes: list[Note], r: Rehearsal) -> str:
+    silent = [note_name(n.pitch) for n, v in zip(notes, r.velocity) if v == 0]
+    parts = ([f"{', '.join(silent)} did not sound"] if silent else []) + (
+        [f"{', '.join(note_name(k) for k in r.strays)} sounded too"] if r.strays else []) + (
+        [f"a finger touched {', '.join(note_name(k) for k in r.touched)}"] if r.touched else []) + (
+        [f"{', '.join(note_name(k) for k in r.doubled)} sounded twice"] if r.doubled else [])
+    return "; ".join(parts) or "clean"
+
+
 def _earliest(n_chords: int, required: np.ndarray, pairs: list[tuple[int, int]]) -> np.ndarray:
     """Chord times (from the first) when each chord is played as soon as every constraint
     ``t[b] - t[a] ≥ required`` allows (pairs run forward: a < b)."""
@@ -565,6 +677,6 @@ def _tempo_mode(tempo: "str | float") -> tuple[str, float | None]:
 
 
 def plan_performance(score: Score, scene: Scene, press_model: PressModel | None = None, tempo: "str | float" = "score",
-                     strict: bool = False, scaling: bool = True) -> Plan:
+                     strict: bool = False, scaling: bool = True, rehearse: bool | None = None) -> Plan:
     """Plan ``score`` on ``scene`` (see :class:`Planner`)."""
-    return Planner(scene, press_model).plan(score, tempo=tempo, strict=strict, scaling=scaling)
+    return Planner(scene, press_model, rehearse=rehearse).plan(score, tempo=tempo, strict=strict, scaling=scaling)

@@ -13,11 +13,17 @@ THESIS = {"method": "two keys pressed by hand at the keyboard's ends (no error r
 
 
 def _rows(settings: Settings, progress):
+    from pianohand.errors import PianohandError
     from pianohand.probe import calibrate_probe, localize_hidden_keyboard
 
     cal = calibrate_probe("ff", keyboard="full")
     for k in range(settings.count(50)):
-        r = localize_hidden_keyboard(seed=settings.seed + k, notes=list(NOTES), finger="ff", calibration=cal)
+        try:
+            r = localize_hidden_keyboard(seed=settings.seed + k, notes=list(NOTES), finger="ff", calibration=cal)
+        except PianohandError as exc:  # a key the search did not find: a failed trial, recorded
+            yield {"trial": k, "seed": settings.seed + k, "method": "failed", "error": str(exc)}
+            progress(1)
+            continue
         t = r.true_pose
         for method, est in (("two_key", r.two_key), ("n_key", r.n_key)):
             yield {"trial": k, "seed": settings.seed + k, "method": method, "true_x_m": t.x, "true_y_m": t.y,
@@ -28,10 +34,14 @@ def _rows(settings: Settings, progress):
 
 
 def _summary(rows: list[dict], settings: Settings) -> dict:
-    return {m: {"position_error_mm": stats([r["position_error_mm"] for r in select(rows, method=m)]),
-                "yaw_error_deg": stats([r["yaw_error_deg"] for r in select(rows, method=m)]),
-                "presses_per_trial": stats([r["presses"] for r in select(rows, method=m)]).get("mean", math.nan)}
-            for m in ("two_key", "n_key")}
+    out = {m: {"position_error_mm": stats([r["position_error_mm"] for r in select(rows, method=m)]),
+               "yaw_error_deg": stats([r["yaw_error_deg"] for r in select(rows, method=m)]),
+               "presses_per_trial": stats([r["presses"] for r in select(rows, method=m)]).get("mean", math.nan)}
+           for m in ("two_key", "n_key")}
+    failed = select(rows, method="failed")
+    out["trials"] = len({r["trial"] for r in rows})
+    out["failed"] = {"count": len(failed), "errors": [f"seed {r['seed']:.0f}: {r['error']}" for r in failed]}
+    return out
 
 
 def _plot(rows: list[dict], summary: dict, path) -> None:
@@ -48,5 +58,5 @@ def _plot(rows: list[dict], summary: dict, path) -> None:
 EXPERIMENT = Experiment(
     "localize", "Keyboard localization",
     ("trial", "seed", "method", "true_x_m", "true_y_m", "true_yaw_deg", "est_x_m", "est_y_m", "est_yaw_deg",
-     "position_error_mm", "yaw_error_deg", "presses"),
+     "position_error_mm", "yaw_error_deg", "presses", "error"),
     _rows, _summary, _plot, steps=lambda s: s.count(50), thesis=THESIS)

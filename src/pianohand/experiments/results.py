@@ -77,12 +77,15 @@ def _piece(r: dict, t: dict) -> list[Row]:
 
 
 def _localize(r: dict, t: dict) -> list[Row]:
+    methods = {m: r[m] for m in ("two_key", "n_key")}
     return [(f"{m.replace('_', '-')}: position error mean / worst", t["method"] if m == "two_key" else "",
              f"{_f(v['position_error_mm'].get('mean'), 3, ' mm')} / {_f(v['position_error_mm'].get('max'), 3, ' mm')}", "")
-            for m, v in r.items()] + [
+            for m, v in methods.items()] + [
             (f"{m.replace('_', '-')}: yaw error mean / worst", "",
              f"{_f(v['yaw_error_deg'].get('mean'), 4, '°')} / {_f(v['yaw_error_deg'].get('max'), 4, '°')}", "")
-            for m, v in r.items()]
+            for m, v in methods.items()] + [
+            ("trials that did not find every key", "", f"{r['failed']['count']} of {r['trials']}"
+             + (f" ({'; '.join(r['failed']['errors'])})" if r["failed"]["errors"] else ""), "")]
 
 
 def _reach(r: dict, t: dict) -> list[Row]:

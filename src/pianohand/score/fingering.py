@@ -139,6 +139,13 @@ def _chord_states(chord: tuple[Note, ...], spans: Spans, allowed: tuple[int, ...
     return _States(fingers, np.array(costs), np.array(positions, dtype=float), np.array(under).reshape(-1, 5))
 
 
+def chord_fingerings(chord: tuple[Note, ...], spans: Spans | None = None) -> list[tuple[int, ...]]:
+    """Every finger assignment the hand can hold ``chord`` with (its notes by pitch; given
+    fingers kept), cheapest first by the chord's own cost (spread, spans, thumb)."""
+    st = _chord_states(tuple(sorted(chord, key=lambda n: n.pitch)), spans or Spans.default())
+    return [st.fingers[i] for i in np.argsort(st.cost, kind="stable")]
+
+
 def _transition_terms(a: _States, b: _States) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(Sa, Sb) matrices between two chords' states: hand travel, the gap-independent
     costs (moving at all, crossings), and the number of fingers repeated on another key."""
