@@ -113,3 +113,33 @@ def test_builtin_and_menagerie_fingertips_agree(menagerie):
         for f in a.hand.fingers:
             worst = max(worst, float(np.linalg.norm(a.fingertip(da, f) - b.fingertip(db, f))))
     assert worst <= 1e-3
+
+
+def test_released_keys_come_back_and_resting_keys_sleep():
+    """Resting keys sleep (speed); a key a finger let go of wakes at once, rises and ends
+    its note (with MuJoCo's default sleep tolerance a key held down and let go fell asleep
+    at the bottom and its note stuck on: 'Alle meine Entchen' lost notes by seconds)."""
+    from pathlib import Path
+
+    import mujoco
+
+    from pianohand.evaluate import evaluate
+    from pianohand.plan import Planner
+    from pianohand.scene import build_scene
+    from pianohand.score import load_score
+    from pianohand.sim import simulate
+
+    scene = build_scene(keyboard="48-84")
+    planner = Planner(scene)
+    plan = planner.plan(load_score(Path(__file__).resolve().parents[1] / "assets" / "songs" / "alle_meine_entchen.mid"))
+    rec = simulate(plan, scene)
+    report = evaluate(plan, rec)
+    assert report.note_f1_50ms.f1 == 1.0
+    played = rec.notes_played()
+    for ri, ei, _, _ in report.matches:
+        assert abs(played[ei][1] - plan.notes[ri].offset) < 0.03  # every note-off on time
+    full = build_scene(keyboard="full")
+    d = full.make_data()
+    for _ in range(300):
+        mujoco.mj_step(full.model, d)
+    assert d.ntree_awake <= 1  # only the actuated hand

@@ -28,6 +28,7 @@ from pianohand.keyboard.sensing import VelocitySensing
 #: Physics step (s). 1 ms resolves a 2 m/s key stroke across the 5 mm switch gap in
 #: 2.5 steps and keeps the stiff key stops and hardened hand contacts stable.
 DEFAULT_TIMESTEP = 0.001
+SLEEP_TOLERANCE = 1e-5  # rad/s below which a resting key may sleep (MuJoCo: for 10 steps)
 #: Forearm origin (mount at zero) relative to the nominal keyboard's front-centre point:
 #: puts the hovering index fingertip about 2 cm above the white keys' front part.
 DEFAULT_MOUNT_HOME = (0.0, -0.365, 0.095)
@@ -300,9 +301,13 @@ def build_scene(
     spec.option.timestep = timestep
     spec.option.impratio = 10
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    # No sleeping: MuJoCo puts a key to sleep the moment a finger lets go of it at the
-    # bottom of its travel (it was still there), and a sleeping key stays down, its note
-    # stuck on. Pieces simulate a keyboard that spans their notes instead (see `play`).
+    # Keys at rest sleep (resting on their top stops they would cost a limit constraint
+    # each, every step) and wake when a finger touches them. The tolerance is far below
+    # MuJoCo's default: with 1e-3 rad/s a key a finger let go of at the bottom of its
+    # travel fell asleep before its spring could lift it, and its note stuck on; a
+    # released key passes 1e-5 rad/s within a step.
+    spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
+    spec.option.sleep_tolerance = SLEEP_TOLERANCE
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     spec.worldbody.add_light(name="top", pos=[0.0, -0.3, 1.5], dir=[0.0, 0.2, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=False)

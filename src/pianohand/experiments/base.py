@@ -14,7 +14,7 @@ import platform
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Iterator
+from typing import Callable, Iterable
 
 import numpy as np
 
@@ -29,6 +29,7 @@ Progress = Callable[[int], None]  # advance a progress bar by n steps
 PLACEMENT_X = 0.01  # m along the keys
 PLACEMENT_Y = 0.005  # m toward the fallboard
 PLACEMENT_YAW = math.radians(1.0)
+KEYBOARD = "48-84"  # C3-C6: room around the experiments' keys for the placements
 
 
 @dataclass(frozen=True)
@@ -192,13 +193,6 @@ def select(rows: list[dict], **match) -> list[dict]:
     return [r for r in rows if all(r.get(k) == v for k, v in match.items())]
 
 
-def iter_progress(items: Iterable, progress: Progress) -> Iterator:
-    for x in items:
-        yield x
-        progress(1)
-
-
-KEYBOARD = "48-84"  # C3-C6: room around the experiments' keys for the placements
 
 
 class Stage:

@@ -33,6 +33,7 @@ FORMAT = "pianohand-press-model"
 FORMAT_VERSION = 2  # 2: the duration regressor predicts delay / time_from_start
 MIN_SOUNDED = 40  # rows a finger needs before it gets a model
 FLOOR_VELOCITY = 1  # the sensor's lowest velocity: slower keys read 1 too
+HUBER_DELTA = 0.5  # of the delay regressors' Huber loss, in standard deviations of the delay fraction
 
 
 def key_model() -> dict:
@@ -178,7 +179,7 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         for k in range(settings.duration_ensemble):
             torch.manual_seed(settings.seed * 104729 + 31 * parse_finger(code).number + k)
             net = DurationMLP(params.shape[1])
-            _fit(net, lambda mod, a, b: torch.nn.functional.huber_loss(mod(a), b, delta=0.5), Y[tr], D[tr],
+            _fit(net, lambda mod, a, b: torch.nn.functional.huber_loss(mod(a), b, delta=HUBER_DELTA), Y[tr], D[tr],
                  Y[val], D[val], settings, gen, decay=True)
             dur_nets.append(net.eval())
         # A forward model (parameters -> velocity) judges the MDN's presses on held-out targets.
