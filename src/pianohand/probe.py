@@ -224,7 +224,7 @@ class ProbeCalibration:
 def calibrate_probe(finger: "Finger | int | str" = "ff", note: int = 60, hand: str = "builtin",
                     keyboard: str = "full") -> ProbeCalibration:
     """Measure a :class:`ProbeCalibration` by locating ``note`` on a keyboard at its nominal pose."""
-    scene = build_scene(keyboard=keyboard, hand=hand)
+    scene = build_scene(keyboard=keyboard, hand=hand, sleep=False)
     prober = Prober(scene, parse_finger(finger))
     truth = _planar(scene.keyboard_pose, scene.keyboard)
     located = locate_key(prober, note, truth)
@@ -343,7 +343,10 @@ def localize_hidden_keyboard(seed: int = 0, notes: list[int] | None = None, fing
     hidden = KeyboardPose(float(dx), float(dy), 0.0, yaw)
     if calibration is None:
         calibration = calibrate_probe(finger, hand=hand, keyboard=keyboard)
-    scene = build_scene(keyboard=keyboard, hand=hand, keyboard_pose=hidden)
+    # Without sleeping keys: probing presses near a key's hinge and along its edges, where
+    # a key woken by the touch answered differently (measured: 2 of 50 hidden poses were
+    # then found 4-9 cm off, against none without sleep).
+    scene = build_scene(keyboard=keyboard, hand=hand, keyboard_pose=hidden, sleep=False)
     notes = notes or [48, 60, 72, 84]
     two, n_key, located, presses, t = localize(scene, notes, finger, calibration)
     width = scene.keyboard.width

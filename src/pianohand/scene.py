@@ -275,12 +275,14 @@ def build_scene(
     side: str = "right",
     mount_home: tuple[float, float, float] = DEFAULT_MOUNT_HOME,
     menagerie_root: str | None = None,
+    sleep: bool = True,
 ) -> Scene:
     """Compile keyboard + one mounted hand into a :class:`Scene`.
 
     ``keyboard`` is a :class:`Keyboard`, a preset name or a range ('36-84'); ``hand`` is
     'builtin' or 'menagerie'. The mount's home stays put in the world whatever the
-    keyboard pose, so a moved keyboard really is somewhere else for the hand.
+    keyboard pose, so a moved keyboard really is somewhere else for the hand. ``sleep``:
+    keys at rest sleep (faster; see SLEEP_TOLERANCE).
     """
     if keyboard is None:
         kb = Keyboard()
@@ -306,8 +308,9 @@ def build_scene(
     # MuJoCo's default: with 1e-3 rad/s a key a finger let go of at the bottom of its
     # travel fell asleep before its spring could lift it, and its note stuck on; a
     # released key passes 1e-5 rad/s within a step.
-    spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
-    spec.option.sleep_tolerance = SLEEP_TOLERANCE
+    if sleep:
+        spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
+        spec.option.sleep_tolerance = SLEEP_TOLERANCE
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     spec.worldbody.add_light(name="top", pos=[0.0, -0.3, 1.5], dir=[0.0, 0.2, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=False)
