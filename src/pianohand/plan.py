@@ -287,7 +287,7 @@ class Planner:
         want = None if mode == "max" else (1.0 if mode == "score" else score.tempo / bpm)
         rehearsed = bool(self.rehearse)
         built = self._built(score, want, given, rehearsed)
-        if self.rehearse is None and 0 < built[8][1] <= AUTO_REHEARSE:
+        if self.rehearse is None and 0 < built[8][1] <= AUTO_REHEARSE:  # (positions, untrained chords)
             built, rehearsed = self._built(score, want, given, True), True
         kept, notes, note_chord, params, skipped, adjustments, delay, release, (positions, untrained), cuts, at, fastest \
             = built
