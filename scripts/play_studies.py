@@ -1,4 +1,5 @@
-"""The play issue's measurements on the bundled songs (run scripts/make_songs.py first).
+"""The play issue's measurements on the bundled songs (run scripts/make_songs.py first),
+each on the keys `pianohand play` simulates for it (`keyboard_for`):
 
 * Alle meine Entchen at its written tempo (F1, onset and velocity errors) and the
   highest tempo at which F1 stays 1.0 (from --tempo max down in 5 BPM steps);
@@ -19,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from pianohand.evaluate import evaluate
+from pianohand.performance import keyboard_for
 from pianohand.plan import Planner, TempoError
 from pianohand.scene import build_scene
 from pianohand.score import load_score
@@ -41,9 +43,17 @@ def line(name, plan, r):
 
 
 def main() -> None:
-    scene = build_scene(keyboard="48-84")
-    planner = Planner(scene)
+    planners: dict[str, Planner] = {}
+
+    def planner_for(score):
+        """A planner on the keys `pianohand play` simulates for ``score``."""
+        keys = keyboard_for(score)
+        if keys not in planners:
+            planners[keys] = Planner(build_scene(keyboard=keys))
+        return planners[keys]
+
     ame = load_score(SONGS / "alle_meine_entchen.mid")
+    planner = planner_for(ame)
     plan, rec, r = run(planner, ame)
     line("Alle meine Entchen (score tempo)", plan, r)
     fastest = planner.plan(ame, tempo="max")
@@ -59,7 +69,7 @@ def main() -> None:
 
     for name in ("c_major_scale", "chord_study", "triads", "legato_staccato"):
         score = load_score(SONGS / f"{name}.mid")
-        plan, rec, r = run(planner, score)
+        plan, rec, r = run(planner_for(score), score)
         line(name, plan, r)
         if plan.info["untrained_chords"]:
             print(f"  {plan.info['untrained_chords']} chords off their press poses, rehearsed: {plan.info['rehearsed']}")
@@ -79,6 +89,7 @@ def main() -> None:
             print(f"  staccato releases vs written: {', '.join(f'{e * 1e3:+.1f}' for e in errs)} ms")
 
     trill = load_score(SONGS / "trill.mid")
+    planner = planner_for(trill)
     base = trill.notes[1].onset - trill.notes[0].onset
     best = None
     for ioi in (0.3, 0.25, 0.2, 0.18, 0.16, 0.15, 0.14, 0.13, 0.12, 0.11, 0.1, 0.09, 0.08):

@@ -173,3 +173,16 @@ def test_legato_overlaps_and_staccato_releases_on_time(planner):
         assert played[match[k]][1] >= played[match[k + 1]][0]  # still down when the next sounds
     for k in range(3, 6):
         assert abs(played[match[k]][1] - plan.notes[k].offset) <= 0.010
+
+
+@given(st.lists(st.integers(21, 108), min_size=1, max_size=20), st.integers(0, 12))
+@settings(max_examples=200, deadline=None)
+def test_keyboard_for_spans_the_notes_and_ends_on_white_keys(pitches, margin):
+    from pianohand.keyboard.notes import is_black
+    from pianohand.performance import keyboard_for
+
+    score = Score(tuple(Note(0.0, 1.0, p, 64) for p in pitches))
+    low, high = (int(x) for x in keyboard_for(score, margin).split("-"))
+    assert not is_black(low) and not is_black(high)
+    assert 21 <= low <= min(pitches) and max(pitches) <= high <= 108
+    assert min(pitches) - low <= margin + 1 and high - max(pitches) <= margin + 1

@@ -253,7 +253,8 @@ def play(
     try:
         from pianohand.performance import DEFAULT_SONG, PlayOptions, play as run_play
 
-        options = PlayOptions(tempo=tempo, strict=strict, rehearse=rehearse, track=track, channel=channel, transpose=transpose, fit=fit,
+        options = PlayOptions(tempo=tempo, strict=strict, rehearse=rehearse, track=track, channel=channel,
+                              transpose=transpose, fit=fit,
                               fingering=fingering, model=model, hand=hand, keyboard=keyboard, force=force, plot=plot,
                               audio=audio, video=video, port=port, view=view)
         with _progress() as bar:

@@ -15,7 +15,7 @@ from pathlib import Path
 from pianohand.errors import ConfigError
 from pianohand.evaluate import Report, evaluate
 from pianohand.fileio import atomic_open
-from pianohand.keyboard.notes import note_name
+from pianohand.keyboard.notes import is_black, note_name
 from pianohand.plan import Plan, Planner
 from pianohand.score.score import Score, fit_to_range, load_score
 from pianohand.sim import Recording, simulate
@@ -59,11 +59,17 @@ class Performance:
 
 def keyboard_for(score: Score, margin: int = KEYBOARD_MARGIN) -> str:
     """The key range to simulate for ``score``: its notes and ``margin`` semitones either
-    side, within the 88 keys (keys the hand cannot come near need no simulating)."""
+    side, widened to white keys (a keyboard starts and ends on one), within the 88 keys
+    (keys the hand cannot come near need no simulating)."""
     pitches = [n.pitch for n in score.notes if LOWEST <= n.pitch <= HIGHEST]
     if not pitches:
         return f"{LOWEST}-{HIGHEST}"
-    return f"{max(LOWEST, min(pitches) - margin)}-{min(HIGHEST, max(pitches) + margin)}"
+    low, high = max(LOWEST, min(pitches) - margin), min(HIGHEST, max(pitches) + margin)
+    while is_black(low):
+        low -= 1
+    while is_black(high):
+        high += 1
+    return f"{low}-{high}"
 
 
 def default_out(song: Path) -> Path:

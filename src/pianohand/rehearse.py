@@ -3,11 +3,12 @@
 The press model learned each finger's presses from that finger's own press pose. A chord
 that needs another pose — fingers spread, a finger reaching — presses differently: a key
 may sound late, softly or not at all, or a spread finger may catch its neighbour. The
-planner rehearses such chords: the chord is played once in simulation exactly as the
-performance will play it (each press started its delay before the onset, stopped at the
-note-on, eased to the gentle hold), and the keyboard's events tell which notes sounded,
-when and how loud, and which other keys sounded. A press that sounded later than its
-model said is rehearsed once more with the delay it showed.
+planner rehearses such chords: the chord is played once in simulation from its pose at
+rest, as the performance presses it (each press started its delay before the onset,
+stopped at the note-on, eased to the gentle hold), and the keyboard's events and contacts
+tell which notes sounded (once), when and how loud, which other keys sounded or were
+touched, and where the press joints were at each note-on. A press that sounded later than
+its model said is rehearsed once more with the delay it showed.
 """
 
 from __future__ import annotations
