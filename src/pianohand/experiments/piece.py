@@ -1,4 +1,4 @@
-"""A piece (thesis §4.4, Fig. 4.13-4.15): Alle meine Entchen, in two fingerings —
+"""A piece (thesis §4.4, Fig. 4.13-4.15): Alle meine Entchen, in three fingerings —
 
 * ``thumb``: the thumb on the first note, the angled index finger on the second, then
   the extended fingers 2-5 (the thesis' first variant);
@@ -8,8 +8,8 @@
 
 each at the fastest tempo that keeps note F1 = 1.0 (from the hand's fastest plan down in
 5 BPM steps) and at the written 120 BPM (slowed by trajectory scaling where the hand
-needs it), and the thumb variant once without scaling (each note as soon as the hand
-gets there, Fig. 4.15).
+needs it), and the thumb variants once more without scaling (each note as soon as the
+hand gets there, Fig. 4.15).
 """
 
 from __future__ import annotations
