@@ -17,13 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
+from pianohand.experiments.velocity import KEYS, TARGETS  # the experiment's keys and targets
 from pianohand.fileio import atomic_open
 from pianohand.press.collect import CollectSettings, PressAttempt, Presser, hover_settings
 from pianohand.press.model import PressModel
 from pianohand.scene import build_scene
 
-KEYS = {"th": 60, "ff": 62, "mf": 64, "rf": 65, "lf": 67}
-TARGETS = [1] + list(range(5, 126, 5))
 
 
 def main() -> None:

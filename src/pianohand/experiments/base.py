@@ -180,6 +180,14 @@ def boxplot(ax, data: list, labels: list[str], positions=None, widths=0.5) -> No
     ax.boxplot(data, positions=positions, widths=widths, showmeans=True, tick_labels=labels if positions is None else None)
 
 
+def error_boxplot(ax, data: list, labels: list[str], ylabel: str, title: str) -> None:
+    """Box plots of signed errors (thesis style) with the zero line."""
+    boxplot(ax, data, labels)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+
+
 def stats(values) -> dict:
     """Mean, median, p95, min, max and count of finite values."""
     a = np.asarray([v for v in values if isinstance(v, (int, float)) and math.isfinite(v)], dtype=float)

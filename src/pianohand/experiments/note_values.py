@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import math
 
-from pianohand.experiments.base import Experiment, Settings, Stage, boxplot, figure, onsets_of, save, select, stats
+from pianohand.experiments.base import (Experiment, Settings, Stage, error_boxplot, figure, onsets_of, save, select,
+                                        stats)
 from pianohand.score.score import Note, Score
 
 GROUP = ((62, 2, 1.0, "quarter"), (64, 3, 2.0, "half"), (65, 4, 4.0, "whole"))  # pitch, finger, beats, value
@@ -74,10 +75,8 @@ def _plot(rows: list[dict], summary: dict, path) -> None:
     ax.set_title("one iteration (thesis Fig. 4.10)", fontsize=9)
     ax.legend(fontsize=8)
     ax = axes[0, 1]
-    boxplot(ax, [[r["error_s"] for r in select(rows, value=v)] for v in ("half", "whole")], ["half", "whole"])
-    ax.axhline(0, color="k", lw=0.6)
-    ax.set_ylabel("played − expected (s)")
-    ax.set_title("error against the played quarter (thesis Fig. 4.11)", fontsize=9)
+    error_boxplot(ax, [[r["error_s"] for r in select(rows, value=v)] for v in ("half", "whole")], ["half", "whole"],
+                  "played − expected (s)", "error against the played quarter (thesis Fig. 4.11)")
     save(fig, path)
 
 

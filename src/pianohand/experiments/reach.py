@@ -4,7 +4,6 @@ crossings over the thumb, and a few chords."""
 
 from __future__ import annotations
 
-import math
 
 from pianohand.experiments.base import Experiment, Settings, figure, save, select
 
@@ -44,6 +43,8 @@ def _summary(rows: list[dict], settings: Settings) -> dict:
 def _plot(rows: list[dict], summary: dict, path) -> None:
     import numpy as np
 
+    from pianohand.ik.reach import draw_heatmap
+
     grid = np.full((5, 5), np.nan)
     for r in select(rows, kind="pair"):
         a, b = (int(x) for x in r["fingers"].split("-"))
@@ -51,14 +52,7 @@ def _plot(rows: list[dict], summary: dict, path) -> None:
         grid[b - 1, a - 1] = r["widest_comfortable"]
     fig, axes = figure(1, 1, (5.6, 4.8))
     ax = axes[0, 0]
-    im = ax.imshow(grid, cmap="viridis")
-    for i in range(5):
-        for j in range(5):
-            if not math.isnan(grid[i, j]):
-                ax.text(j, i, f"{int(grid[i, j])}", ha="center", va="center", color="w")
-    names = ["1 th", "2 ff", "3 mf", "4 rf", "5 lf"]
-    ax.set_xticks(range(5), names)
-    ax.set_yticks(range(5), names)
+    im = draw_heatmap(ax, grid)
     ax.set_title("widest interval from C4 (semitones): upper triangle any white key,\n"
                  "lower triangle with both fingers along their keys", fontsize=9)
     fig.colorbar(im, ax=ax)

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import math
 
-from pianohand.experiments.base import Experiment, Settings, Stage, boxplot, figure, onsets_of, save, select, stats
+from pianohand.experiments.base import (Experiment, Settings, Stage, error_boxplot, figure, onsets_of, save, select,
+                                        stats)
 from pianohand.score.score import Note, Score
 
 NOTES = ((60, 2), (62, 3), (72, 4))  # (pitch, finger)
@@ -61,10 +62,8 @@ def _plot(rows: list[dict], summary: dict, path) -> None:
     ax.legend(fontsize=8)
     ax.set_title("intervals between onsets (thesis Fig. 4.7)", fontsize=9)
     ax = axes[0, 1]
-    boxplot(ax, [[r["error_s"] for r in select(rows, scaling=float(s))] for s in (1, 0)], ["with scaling", "without"])
-    ax.axhline(0, color="k", lw=0.6)
-    ax.set_ylabel("(D4 − C4) − (C5 − D4) (s)")
-    ax.set_title("interval error (thesis Fig. 4.8)", fontsize=9)
+    error_boxplot(ax, [[r["error_s"] for r in select(rows, scaling=float(s))] for s in (1, 0)],
+                  ["with scaling", "without"], "(D4 − C4) − (C5 − D4) (s)", "interval error (thesis Fig. 4.8)")
     save(fig, path)
 
 

@@ -104,6 +104,19 @@ def write_csv(table: ReachTable, path: str | Path) -> None:
             w.writerow(["chord", name, "", "", "", "", ok, reason])
 
 
+def draw_heatmap(ax, grid: np.ndarray):
+    """A 5 x 5 finger-pair grid (semitones; NaN: none) on ``ax``, each cell labelled, the
+    fingers named along both axes; the image, for a colorbar."""
+    im = ax.imshow(grid, cmap="viridis")
+    for i in range(5):
+        for j in range(5):
+            if not np.isnan(grid[i, j]):
+                ax.text(j, i, f"{int(grid[i, j])}", ha="center", va="center", color="w")
+    ax.set_xticks(range(5), [f"{f.number} {f.code}" for f in FINGERS])
+    ax.set_yticks(range(5), [f"{f.number} {f.code}" for f in FINGERS])
+    return im
+
+
 def write_heatmap(table: ReachTable, path: str | Path) -> None:
     """A 5 x 5 heatmap of the widest interval per finger pair: to a white key above the
     diagonal, to a black key below it."""
@@ -117,13 +130,7 @@ def write_heatmap(table: ReachTable, path: str | Path) -> None:
         grid[p.low - 1, p.high - 1] = p.widest_white
         grid[p.high - 1, p.low - 1] = p.widest_black
     fig, ax = plt.subplots(figsize=(5.6, 4.8))
-    im = ax.imshow(grid, cmap="viridis")
-    for i in range(5):
-        for j in range(5):
-            if not np.isnan(grid[i, j]):
-                ax.text(j, i, f"{int(grid[i, j])}", ha="center", va="center", color="w")
-    ax.set_xticks(range(5), [f"{f.number} {f.code}" for f in FINGERS])
-    ax.set_yticks(range(5), [f"{f.number} {f.code}" for f in FINGERS])
+    im = draw_heatmap(ax, grid)
     base = note_name(table.pairs[0].base) if table.pairs else "?"
     ax.set_title(f"widest interval (semitones) from {base}:\nupper triangle to a white key, lower to a black key",
                  fontsize=9)
