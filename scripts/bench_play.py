@@ -4,7 +4,7 @@ Generates a right-hand piece (seeded): a melody walking by steps and small leaps
 C4-C6 in eighth notes at 100 BPM, with velocities from 30 to 90 and a triad every eight
 notes, then plans it, simulates it and prints the figures with the report's F1.
 
-Usage: python scripts/bench_play.py [--notes 500] [--seed 0]
+Usage: python scripts/bench_play.py [--notes 500] [--seed 0] [--rehearse]
 """
 
 from __future__ import annotations
@@ -45,11 +45,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--notes", type=int, default=500)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--rehearse", action="store_true", help="rehearse every chord off its press poses")
     args = ap.parse_args()
     score = piece(args.notes, args.seed)
     scene = build_scene(keyboard=keyboard_for(score))  # as `pianohand play` simulates it
     t = time.perf_counter()
-    planner = Planner(scene)
+    planner = Planner(scene, rehearse=True if args.rehearse else None)
     setup = time.perf_counter() - t
     plan = planner.plan(score)
     rec = simulate(plan, scene)

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Collect press data and train the default press models shipped in assets/models/.
 # Fixed seeds: running it again gives the same data and (on the same machine) the same model.
-# Usage: scripts/train_default_models.sh [COUNT] [WORKERS]   (defaults: 20000 presses, 2 workers)
+# Usage: scripts/train_default_models.sh [COUNT] [WORKERS]   (defaults: 40000 presses, 2 workers)
+# 40,000: the middle finger sounds in only a fifth of its presses, and its delay regressor
+# needs the presses near the edge of its reach (20,000 left its test p95 above 15 ms).
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
-count="${1:-20000}"
+count="${1:-40000}"
 workers="${2:-2}"
 data="${PIANOHAND_DATA:-$here/pianohand-out/press_data_builtin.csv}"
 mkdir -p "$(dirname "$data")"

@@ -1,6 +1,7 @@
 """Planning and playing: the plan's timing and limits, the simulated performance, the report."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -173,6 +174,24 @@ def test_legato_overlaps_and_staccato_releases_on_time(planner):
         assert played[match[k]][1] >= played[match[k + 1]][0]  # still down when the next sounds
     for k in range(3, 6):
         assert abs(played[match[k]][1] - plan.notes[k].offset) <= 0.010
+
+
+def test_hand_positions_play_every_note_from_a_trained_pose(planner):
+    """In hand positions, a note whose finger the position does not stand in its press
+    pose (the thumb beside the extended fingers) is played from its own pose: the fastest
+    Alle meine Entchen, in positions, misses no note."""
+    from pianohand.score import load_score
+    from pianohand.score.fingering import assign_fingers
+
+    score = load_score(Path(__file__).resolve().parents[1] / "assets" / "songs" / "alle_meine_entchen.mid")
+    built = planner._build(assign_fingers(score, planner.spans), True, frozenset(), False)
+    kept, (positions, untrained) = built[0], built[8]
+    assert positions and untrained == 0
+    assert all(planner._trained(c.pose, n) for c in kept for n in c.notes)
+    assert len({c.pose.tobytes() for c in kept}) < len(kept)  # the hand stays for some notes
+    plan = planner.plan(score, tempo="max")
+    assert plan.info["hand_positions"] and plan.tempo_factor < 1.0
+    assert evaluate(plan, simulate(plan, planner.scene)).note_f1_50ms.f1 == 1.0
 
 
 @given(st.lists(st.integers(21, 108), min_size=1, max_size=20), st.integers(0, 12))

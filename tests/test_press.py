@@ -12,7 +12,7 @@ from pianohand.cli import app
 from pianohand.errors import ConfigError
 from pianohand.press.collect import COLUMNS, CollectSettings, collect
 from pianohand.press.data import load_press_data
-from pianohand.press.model import PressModel, TrainSettings, save, train
+from pianohand.press.model import PressModel, PressParams, TrainSettings, save, train
 
 runner = CliRunner()
 
@@ -52,7 +52,7 @@ def test_training_learns_the_delay_and_reports_metrics(trained):
     _, contents, metrics = trained
     assert {m.finger for m in metrics} == {"th", "ff"}
     for m in metrics:
-        assert np.isfinite(m.val_nll) and m.duration_median_ms < 15.0  # delay = 0.6 · time_from_start
+        assert np.isfinite(m.test_nll) and m.duration_median_ms < 15.0  # delay = 0.6 · time_from_start
 
 
 def test_model_file_round_trips_exactly(trained):
@@ -168,6 +168,26 @@ def test_calibration_picks_the_press_that_played_closest(trained):
     assert np.isnan(raw.delay) and raw.velocity == 31
 
 
+def test_presses_that_do_not_stay_down_when_held_briefly_are_not_chosen():
+    from pianohand.press.calibrate import choose, played_range, releases
+
+    nan = float("nan")
+    cal = {"hold": 0.6, "lift": 0.08, "short_holds": [0.03, 0.15], "fingers": {"ff": {
+        "input": [10, 20, 30], "played": [18, 30, 31], "delay": [0.3, 0.25, 0.2], "release": [0.09, 0.08, 0.1],
+        "release_short": [[0.1, 0.09], [nan, 0.09], [0.12, 0.11]]}}}
+    assert choose(cal, "ff", 30) == 2 and choose(cal, "ff", 20) == 0
+    assert played_range(cal, "ff") == (18, 31)
+    assert releases(cal, "ff", 2) == ((0.03, 0.12), (0.15, 0.11), (0.6, 0.1))
+
+
+def test_release_after_interpolates_the_measured_holds():
+    measured = ((0.03, 0.16), (0.15, 0.12), (0.6, 0.09))
+    p = PressParams("ff", 0.1, 0.2, 0.0, 0.3, 40, False, release=0.09, releases=measured)
+    assert p.release_after(0.6) == 0.09 and p.release_after(5.0) == 0.09 and p.release_after(0.0) == 0.16
+    assert p.release_after(0.09) == pytest.approx(0.14)
+    assert PressParams("ff", 0.1, 0.2, 0.0, 0.3, 40, False, release=0.09).release_after(0.01) == 0.09
+
+
 def test_shipped_calibration_replays_in_simulation():
     """A calibrated press, simulated afresh from its press pose, plays what the model says."""
     from pianohand.hand.fingers import REFERENCE_KEYS
@@ -186,3 +206,7 @@ def test_shipped_calibration_replays_in_simulation():
     assert played.duration_to_signal == pytest.approx(p.delay, abs=2e-3)
     assert release == pytest.approx(p.release, abs=2e-3)
     assert np.allclose(held_at, p.hold, atol=1e-3)
+    short = model.calibration["short_holds"][0]
+    _, release, _ = presser.press_cycle(PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start), short,
+                                        model.calibration["lift"])
+    assert release == pytest.approx(p.release_after(short), abs=2e-3)

@@ -391,16 +391,16 @@ def train_mdn(
     except OSError as exc:
         _fail(PianohandError(f"cannot write {out}: {exc.strerror}"))
     table = Table(title=f"press models (trained in {trained:.1f} s, {time.perf_counter() - t0:.1f} s in all)")
-    for col in ("finger", "rows", "sounded", "velocity range", "val NLL", "velocity MAE*", "delay median (ms)",
+    for col in ("finger", "rows", "sounded", "velocity range", "test NLL", "velocity MAE*", "delay median (ms)",
                 "delay p95 (ms)", "all presses: median / p95", "epochs"):
         table.add_column(col, justify="right")
     for m in metrics:
         table.add_row(m.finger, str(m.rows), str(m.sounded), f"{m.velocity_range[0]}-{m.velocity_range[1]}",
-                      f"{m.val_nll:.3f}", f"{m.velocity_mae:.2f}", f"{m.duration_median_ms:.2f}",
+                      f"{m.test_nll:.3f}", f"{m.velocity_mae:.2f}", f"{m.duration_median_ms:.2f}",
                       f"{m.duration_p95_ms:.2f}", f"{m.duration_all_median_ms:.1f} / {m.duration_all_p95_ms:.1f}",
                       str(m.epochs))
     console.print(table)
-    console.print("* on held-out presses, judged by a forward model of the data; "
+    console.print("* on the test presses (held out from training and early stopping), judged by a forward model of the data; "
                   "`python scripts/velocity_precision.py` measures it in simulation. Delay: held-out presses above "
                   "velocity 1 (the sensor's floor, where keys creep through the switches), and all of them")
     if "calibration" in contents:

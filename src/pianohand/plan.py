@@ -359,6 +359,12 @@ class Planner:
                 run_pose[first] = None if isinstance(pose, str) else pose
             if run_pose[first] is not None and (previous is None or j == first or previous is run_pose[first]):
                 pose = run_pose[first]
+                if not all(self._trained(pose, n) for n in chord.notes):
+                    # A finger the position does not stand in its press pose: the chord's
+                    # own pose instead, when that one does.
+                    own, own_held = self._pose({n.finger: n.pitch for n in chord.notes}, angled, previous, held)
+                    if not isinstance(own, str) and all(self._trained(own, n) for n in chord.notes):
+                        pose, held = own, own_held
             else:
                 pose, held = self._pose({n.finger: n.pitch for n in chord.notes}, angled, previous, held)
             if isinstance(pose, str):
@@ -366,7 +372,7 @@ class Planner:
                             for n in chord.notes]
                 continue
             chord_params = [self.press.press_params(n.finger, n.velocity) for n in chord.notes]
-            untrained = len(chord.notes) > 1 and not all(self._trained(pose, n) for n in chord.notes)
+            untrained = not all(self._trained(pose, n) for n in chord.notes)
             untrained_chords += untrained
             if rehearse and untrained:
                 # The chord's own pose (not a hand position's), nothing held, no finger given:
@@ -392,7 +398,7 @@ class Planner:
             raise ConfigError(f"{score.name}: no note can be played ({skipped[0].reason if skipped else 'no notes'})")
         delay = np.array([_delay(self.press, p) for p in params])
         release = np.array([p.release if math.isfinite(p.release) else DEFAULT_RELEASE for p in params])
-        required, written, pairs, cuts = self._requirements(kept, notes, note_chord, delay, release)
+        required, written, pairs, cuts = self._requirements(kept, notes, note_chord, delay, self._free(params, release))
         return (kept, notes, note_chord, params, skipped, adjustments, delay, release, (positions, untrained_chords),
                 cuts, _earliest(len(kept), required, pairs), self._fastest(required, written))
 
@@ -503,7 +509,14 @@ class Planner:
         posture = ptp(a[rest], b[rest], self.limits, joint_names=r_names)
         return JointTrajectory.stack([(path, 0.0), (posture, max(0.0, path.duration - legs[-1].duration))], names)
 
-    def _requirements(self, chords, notes, note_chord, delay, release):
+    def _free(self, params: list[PressParams], release: np.ndarray) -> np.ndarray:
+        """Per note, seconds from the start of its lift until its finger is back at its
+        hover pose and its key is up: the lift, or the longest release the calibration
+        measured when the key lingers longer (the finger lags its lifting reference)."""
+        longest = np.array([max((r for _, r in p.releases), default=rel) for p, rel in zip(params, release)])
+        return np.maximum(self.lift, np.maximum(release, longest))
+
+    def _requirements(self, chords, notes, note_chord, delay, free):
         """The λ constraints and, per note, the chord before which it must be released.
 
         Returns (required, written, pairs, need_by): ``λ · written[j] ≥ required[j]`` for
@@ -530,7 +543,7 @@ class Planner:
                 if n.finger in chords[k].fingers or move[k] > 0:
                     need_by[i] = k
                     # The finger comes to rest at its hover pose (SETTLE) before it presses again.
-                    required.append(MIN_HOLD + self.lift + move[k] + SETTLE + lead[k])
+                    required.append(MIN_HOLD + free[i] + move[k] + SETTLE + lead[k])
                     written.append(onset[k] - n.onset)
                     pairs.append((note_chord[i], k))
                     break
@@ -560,6 +573,7 @@ class Planner:
         """Notes at their chords' times ``at`` (relative), held ``factor`` times as long as written."""
         origin = LEAD_IN + max(delay) - float(np.min(at))
         lead = _leads(note_chord, delay, len(chords))
+        free = self._free(params, release)
         planned = []
         for i, n in enumerate(notes):
             onset = origin + at[note_chord[i]] + factor * (n.onset - chords[note_chord[i]].onset)
@@ -569,14 +583,16 @@ class Planner:
             if k is not None:
                 c = chords[k]
                 move = c.move.duration if c.move is not None else 0.0
-                latest = origin + at[k] - lead[k] - move - SETTLE - self.lift + release[i]
+                latest = origin + at[k] - lead[k] - move - SETTLE - free[i] + release[i]
                 if offset > latest:
                     shortened = offset - latest
                     offset = latest
             # A note sounds at least MIN_HOLD, so its press has reached the key.
             offset = max(offset, onset + MIN_HOLD)
-            planned.append(PlannedNote(n, onset, offset, onset - delay[i], offset - release[i], params[i],
-                                       note_chord[i], shortened))
+            lift = offset - _release(params[i], release[i], offset - onset)
+            if k is not None:  # a longer release starts the lift sooner, never later than the next chord allows
+                lift = min(lift, latest - release[i])
+            planned.append(PlannedNote(n, onset, offset, onset - delay[i], lift, params[i], note_chord[i], shortened))
         return planned
 
     def _sample(self, chords, planned) -> tuple[np.ndarray, np.ndarray]:
@@ -660,6 +676,16 @@ def _leads(note_chord: list[int], delay: np.ndarray, n_chords: int) -> np.ndarra
 
 def _delay(model: PressModel, p: PressParams) -> float:
     return p.delay if math.isfinite(p.delay) else model.hit_delay(p.finger, p)
+
+
+def _release(params: PressParams, release: float, sounding: float) -> float:
+    """Seconds from the lift to the note-off of a note sounding ``sounding`` s: the hold
+    (from the eased hold to the lift) depends on the release, which depends on the hold —
+    a few fixed-point steps from the long hold's ``release``."""
+    r = release
+    for _ in range(3 if params.releases else 0):
+        r = params.release_after(max(sounding - HOLD_EASE - r, 0.0))
+    return r
 
 
 def _tempo_mode(tempo: "str | float") -> tuple[str, float | None]:

@@ -3,10 +3,12 @@
 For each finger and a grid of MDN input velocities, the most likely press is simulated
 from the finger's press pose as the planner plays it — press to the note-on, a gentle
 hold, lift back — and the played velocity, the delay to the note-on, the delay from the
-lift to the note-off and the hold reference are recorded. :meth:`PressModel.press_params` then picks the input whose press played
-closest to the velocity asked for, and reports that press's measured delays, so a
-performance's velocities and note times rest on simulated presses rather than on the
-networks' interpolation alone.
+lift to the note-off and the hold reference are recorded. The release is measured after
+short holds too: a key may linger under a finger lifting soon after a fast press, so a
+staccato note's lift must start earlier than a held one's. :meth:`PressModel.press_params`
+then picks the input whose press played closest to the velocity asked for, and reports
+that press's measured delays, so a performance's velocities and note times rest on
+simulated presses rather than on the networks' interpolation alone.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import numpy as np
 from pianohand.hand.fingers import REFERENCE_KEYS, parse_finger
 
 HOLD = 0.6  # s a calibrated press holds its key before the lift (it must stay down)
+SHORT_HOLDS = (0.03, 0.15)  # s: shorter holds the release is measured after as well
 LIFT_TIME = 0.08  # s from the pressed waypoint back to the hover pose
 INPUT_STEP = 2  # MIDI velocity between calibrated MDN inputs
 
@@ -28,6 +31,7 @@ class CalibrationSettings:
     step: int = INPUT_STEP
     hold: float = HOLD
     lift: float = LIFT_TIME
+    short_holds: tuple[float, ...] = SHORT_HOLDS
 
 
 def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: CalibrationSettings = CalibrationSettings(),
@@ -35,10 +39,12 @@ def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: Ca
     """Per finger: the MDN inputs tried, and for each the velocity played, the delay to
     the note-on, the delay from the lift to the note-off (NaN: no note or not held) and
     the hold reference of the press actuators, measured over the finger's white reference
-    key. Returned as plain lists for the model file."""
+    key; and the release after each of ``settings.short_holds`` (NaN: the key did not stay
+    down). Returned as plain lists for the model file."""
     from pianohand.press.collect import PressAttempt
 
-    out = {"hold": settings.hold, "lift": settings.lift, "fingers": {}}
+    out = {"hold": settings.hold, "lift": settings.lift, "short_holds": [float(h) for h in settings.short_holds],
+           "fingers": {}}
     for code in fingers or model.fingers:
         f = parse_finger(code)
         lo, hi = model.velocity_range(f.code, calibrated=False)
@@ -46,11 +52,14 @@ def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: Ca
         if inputs[-1] != hi:
             inputs.append(hi)
         key = REFERENCE_KEYS[f.number][0]
-        rows = {"input": [], "played": [], "delay": [], "release": [], "hold": []}
+        rows = {"input": [], "played": [], "delay": [], "release": [], "hold": [], "release_short": []}
         for v in inputs:
             p = model.press_params(f.code, v, calibrated=False)
-            a, release, held_at = presser.press_cycle(
-                PressAttempt(0, f.code, key, p.j2, p.j3, p.j4, p.time_from_start), settings.hold, settings.lift)
+            attempt = PressAttempt(0, f.code, key, p.j2, p.j3, p.j4, p.time_from_start)
+            first = presser.press(attempt)
+            a, release, held_at = presser.press_cycle(attempt, settings.hold, settings.lift, first)
+            rows["release_short"].append([float(presser.press_cycle(attempt, h, settings.lift, first)[1])
+                                          for h in settings.short_holds])
             rows["input"].append(int(v))
             rows["played"].append(int(a.velocity))
             rows["delay"].append(float(a.duration_to_signal))
@@ -62,16 +71,25 @@ def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: Ca
     return out
 
 
+def usable(rows: dict) -> np.ndarray:
+    """Which calibrated presses a performance may use: they sounded and released after
+    the long hold and after every short one."""
+    ok = (np.asarray(rows["played"]) > 0) & np.isfinite(rows["delay"]) & np.isfinite(rows["release"])
+    if rows.get("release_short"):
+        ok &= np.isfinite(np.asarray(rows["release_short"], dtype=float)).all(axis=1)
+    return ok
+
+
 def choose(calibration: dict, finger: str, velocity: float) -> int | None:
-    """Index of the calibrated input whose press played closest to ``velocity`` (among
-    presses that sounded and released; ties to the input nearest ``velocity``), or None."""
+    """Index of the usable calibrated input whose press played closest to ``velocity``
+    (ties to the input nearest ``velocity``), or None."""
     rows = calibration["fingers"].get(finger)
     if not rows:
         return None
-    played = np.asarray(rows["played"], dtype=float)
-    ok = (played > 0) & np.isfinite(rows["delay"]) & np.isfinite(rows["release"])
+    ok = usable(rows)
     if not ok.any():
         return None
+    played = np.asarray(rows["played"], dtype=float)
     err = np.where(ok, np.abs(played - velocity), np.inf)
     best = np.flatnonzero(err == err.min())
     inputs = np.asarray(rows["input"], dtype=float)
@@ -82,9 +100,17 @@ def played_range(calibration: dict, finger: str) -> tuple[int, int] | None:
     rows = calibration["fingers"].get(finger)
     if not rows:
         return None
-    played = [p for p, d, r in zip(rows["played"], rows["delay"], rows["release"])
-              if p > 0 and np.isfinite(d) and np.isfinite(r)]
-    return (int(min(played)), int(max(played))) if played else None
+    played = np.asarray(rows["played"])[usable(rows)]
+    return (int(played.min()), int(played.max())) if played.size else None
+
+
+def releases(calibration: dict, finger: str, k: int) -> tuple[tuple[float, float], ...]:
+    """(hold, release) pairs of calibrated press ``k``, by rising hold (s)."""
+    rows = calibration["fingers"][finger]
+    pairs = [(float(calibration["hold"]), float(rows["release"][k]))]
+    if rows.get("release_short"):
+        pairs += list(zip((float(h) for h in calibration["short_holds"]), (float(r) for r in rows["release_short"][k])))
+    return tuple(sorted(pairs))
 
 
 def calibrate_contents(contents: dict, settings: CalibrationSettings = CalibrationSettings(),

@@ -196,7 +196,7 @@ class Presser:
         ctrl[:, acts] = frm + s[:, None] * (to - frm)
         return times, ctrl
 
-    def press_cycle(self, attempt: PressAttempt, hold: float, lift: float
+    def press_cycle(self, attempt: PressAttempt, hold: float, lift: float, first: PressAttempt | None = None
                     ) -> tuple[PressAttempt, float, np.ndarray]:
         """Press, hold, lift — as a performance plays a note. The press runs as in
         :meth:`press` until its note-on (found by a first :meth:`press`); the reference
@@ -206,8 +206,8 @@ class Presser:
         pose along the quintic in ``lift`` s. Returns the attempt (velocity and delay
         filled in; velocity 0 if the key did not stay down through the hold), the time from
         the lift's start to the note-off (NaN: none), and the hold reference (press
-        actuators)."""
-        first = self.press(attempt)
+        actuators). ``first``: that first press's result, when already simulated."""
+        first = first if first is not None else self.press(attempt)
         if first.velocity == 0:
             return first, float("nan"), np.zeros(0)
         ctrl0, acts, goal = self._start(attempt)

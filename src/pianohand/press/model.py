@@ -59,7 +59,8 @@ class TrainSettings:
     patience: int = 40
     batch: int = 256
     lr: float = 3e-3
-    validation: float = 0.15
+    validation: float = 0.15  # of each finger's sounded presses: early stopping
+    test: float = 0.15  # held out from training and stopping alike: the metrics
     seed: int = 0
     duration_ensemble: int = 5  # duration MLPs averaged
 
@@ -70,12 +71,12 @@ class FingerMetrics:
     rows: int
     sounded: int
     velocity_range: tuple[int, int]
-    val_nll: float
-    velocity_mae: float  # of most-likely presses, judged by a forward model of the data
-    duration_median_ms: float  # held-out presses above the sensor floor
+    test_nll: float  # the MDN's, on the test presses
+    velocity_mae: float  # of most-likely presses for the test targets, judged by a forward model of the data
+    duration_median_ms: float  # test presses above the sensor floor
     duration_p95_ms: float
     epochs: int
-    duration_all_median_ms: float = math.nan  # every held-out press
+    duration_all_median_ms: float = math.nan  # every test press
     duration_all_p95_ms: float = math.nan
 
 
@@ -96,6 +97,16 @@ class PressParams:
     release: float = math.nan
     expected_velocity: int = 0
     hold: tuple[float, ...] = ()  # press-actuator reference that holds the key down (J3, J0 or J4)
+    releases: tuple[tuple[float, float], ...] = ()  # (hold s, release s) measured, by rising hold
+
+    def release_after(self, hold: float) -> float:
+        """Seconds from the lift to the note-off after the key was held ``hold`` s: the
+        calibration's releases interpolated (held longer or shorter than it measured: the
+        nearest); ``release`` without them."""
+        if not self.releases:
+            return self.release
+        h, r = zip(*self.releases)
+        return float(np.interp(hold, h, r))
 
 
 def _norm(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -156,8 +167,9 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         frac = dur / params[:, -1]
         rng = np.random.default_rng([settings.seed, parse_finger(code).number])
         order = rng.permutation(n)
+        n_test = max(8, int(round(settings.test * n)))
         n_val = max(8, int(round(settings.validation * n)))
-        val, tr = order[:n_val], order[n_val:]
+        test, val, tr = order[:n_test], order[n_test:n_test + n_val], order[n_test + n_val:]
         xm, xs = _norm(vel[tr])
         ym, ys = _norm(params[tr])
         dm, ds = _norm(frac[tr][:, None])
@@ -166,7 +178,7 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         D = t(((frac[:, None] - dm) / ds)[:, 0])
         gen = torch.Generator().manual_seed(settings.seed * 7919 + parse_finger(code).number)
         mdn = MDN(1, params.shape[1], settings.hidden, settings.components, settings.layers)
-        val_nll, ep = _fit(mdn, lambda mod, a, b: nll(mod(a), b), X[tr], Y[tr], X[val], Y[val], settings, gen)
+        _, ep = _fit(mdn, lambda mod, a, b: nll(mod(a), b), X[tr], Y[tr], X[val], Y[val], settings, gen)
         # The delay: an ensemble of the thesis' MLP, averaged (it halves the spread of
         # single fits); Huber loss, so the few presses that creep through the switches do
         # not pull the fit for all the others.
@@ -187,13 +199,14 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         V = t(((vel - xm) / xs)[:, 0])
         _fit(fwd, lambda mod, a, b: ((mod(a) - b) ** 2).mean(), Y[tr], V[tr], Y[val], V[val], settings, gen)
         with torch.no_grad():
-            ml = most_likely(mdn(X[val]))
+            test_nll = float(nll(mdn(X[test]), Y[test]))
+            ml = most_likely(mdn(X[test]))
             v_hat = fwd(ml).numpy() * xs[0] + xm[0]
-            d_hat = (torch.stack([net(Y[val]) for net in dur_nets]).mean(0).numpy() * ds[0] + dm[0]) * params[val, -1]
-        err_all = np.abs(d_hat - dur[val]) * 1e3
-        err_ms = err_all[above[val]]
+            d_hat = (torch.stack([net(Y[test]) for net in dur_nets]).mean(0).numpy() * ds[0] + dm[0]) * params[test, -1]
+        err_all = np.abs(d_hat - dur[test]) * 1e3
+        err_ms = err_all[above[test]]
         lo, hi = (int(round(v)) for v in np.percentile(vel[:, 0], [1, 99]))
-        metrics.append(FingerMetrics(code, int(m.sum()), n, (lo, hi), val_nll, float(np.mean(np.abs(v_hat - vel[val, 0]))),
+        metrics.append(FingerMetrics(code, int(m.sum()), n, (lo, hi), test_nll, float(np.mean(np.abs(v_hat - vel[test, 0]))),
                                      float(np.median(err_ms)), float(np.percentile(err_ms, 95)), ep,
                                      float(np.median(err_all)), float(np.percentile(err_all, 95))))
         out_fingers[code] = {
@@ -349,7 +362,7 @@ class PressModel:
         extra = {}
         v_in = v
         if calibrated and self.calibration:
-            from pianohand.press.calibrate import choose
+            from pianohand.press.calibrate import choose, releases
 
             k = choose(self.calibration, code, v)
             if k is not None:
@@ -357,7 +370,8 @@ class PressModel:
                 v_in = float(rows["input"][k])
                 extra = {"delay": float(rows["delay"][k]), "release": float(rows["release"][k]),
                          "expected_velocity": int(rows["played"][k]),
-                         "hold": tuple(float(x) for x in rows.get("hold", [()] * (k + 1))[k])}
+                         "hold": tuple(float(x) for x in rows.get("hold", [()] * (k + 1))[k]),
+                         "releases": releases(self.calibration, code, k)}
         p = self._most_likely(code, f, v_in)
         return PressParams(code, float(p.get("j2", 0.0)), float(p.get("j3", 0.0)), float(p.get("j4", 0.0)),
                            float(p["time_from_start"]), int(round(v)), v != velocity, **extra)
