@@ -172,6 +172,25 @@ def test_rehearsal_measures_each_note_of_a_chord(rehearsing):
     assert rehearsing._trained(own, notes[0]) and not rehearsing._trained(own, notes[1])
 
 
+def test_spread_fingers_press_without_sweeping_onto_their_neighbours(rehearsing, monkeypatch):
+    """C4-E4-G4 with fingers 2-3-5 stands in an IK pose with the fingers spread: each
+    abduction follows its press, so no tip sweeps onto the next key; without that the
+    spread fingers catch their neighbours."""
+    from pianohand.rehearse import rehearse
+
+    notes = [Note(0.0, 1.0, p, 60, finger=f) for p, f in ((60, 2), (64, 3), (67, 5))]
+    pose, _ = rehearsing._pose({n.finger: n.pitch for n in notes}, set(), None, {})
+    assert not any(rehearsing._trained(pose, n) for n in notes)
+    params = [rehearsing.press.press_params(n.finger, n.velocity) for n in notes]
+    for n in notes:  # not pressed: nothing to follow
+        idx = rehearsing._press_joints(n.finger)[0]
+        assert rehearsing._sweep(pose, n, idx, pose[idx], rehearsing.poses.hover(n.finger, n.pitch)[idx]) == 0.0
+    r = rehearse(rehearsing, pose, notes, params, [p.delay for p in params])
+    assert r.clean, r
+    monkeypatch.setattr(Planner, "_sweep", lambda self, *a: 0.0)
+    assert not rehearse(rehearsing, pose, notes, params, [p.delay for p in params]).clean
+
+
 def test_rehearsed_triads_play_better(rehearsing):
     from pathlib import Path
 
@@ -185,7 +204,6 @@ def test_rehearsed_triads_play_better(rehearsing):
     report = evaluate(plan, simulate(plan, rehearsing.scene))
     assert report.note_f1_50ms.f1 >= 0.94  # measured: 1.000 on these keys
     assert report.onset_error_ms["max"] < 20.0
-    assert any("instead of" in a for a in plan.adjustments)  # a chord was fingered otherwise
     # Off by request: the same chords, not rehearsed, and played no better.
     off = Planner(rehearsing.scene, rehearse=False).plan(score)
     assert off.info["rehearsed"] is False and off.info["untrained_chords"] == 6

@@ -148,6 +148,10 @@ class Planner:
         self._mount_xy = [names.index(j) for j in scene.hand.mount_joints[:2]]
         self._mount_z = names.index(scene.hand.mount_joints[2])
         self._finger_joints = {f: [names.index(j) for j in scene.hand.finger(f).joints] for f in range(1, 6)}
+        # Each finger's abduction joint (J4), and its range.
+        self._abduction = {f: names.index(f"{scene.hand.prefix}{parse_finger(f).code.upper()}J4") for f in range(2, 6)}
+        self._abduction_range = {f: tuple(float(x) for x in self.ik.model.joint(names[i]).range)
+                                 for f, i in self._abduction.items()}
         self._moves: dict[tuple[bytes, bytes], JointTrajectory] = {}  # pieces return to the same poses
         self._poses_cache: dict[tuple, np.ndarray | str] = {}
         # Rehearse chords whose fingers do not all stand in their press poses: True, False,
@@ -620,14 +624,23 @@ class Planner:
             base = chords[p.chord].pose[idx]
             # The press moves the joints as it did from the finger's own press pose.
             try:
-                own = self.poses.hover(p.note.finger, p.note.pitch)[idx]
+                own, has_own = self.poses.hover(p.note.finger, p.note.pitch)[idx], True
             except ConfigError:
-                own = base
+                own, has_own = base, False
             goal = base + goal_of(p.params) - own
             T = p.params.time_from_start
             stop = min(T, p.onset - p.press_start + FREEZE_AFTER)
-            frozen = base + smoothstep5(stop / T) * (goal - base)
+            reached = smoothstep5(stop / T)
+            frozen = base + reached * (goal - base)
             held = base + _hold_joints(p.params.hold) - own if p.params.hold else frozen
+            # Spread, a finger's tip sweeps sideways as it flexes: its abduction follows the
+            # press so that it sweeps as in its own press pose.
+            if has_own and p.note.finger != 1 and not self._trained(chords[p.chord].pose, p.note):
+                sweep = self._sweep(chords[p.chord].pose, p.note, idx, frozen, own + reached * (goal_of(p.params) - own))
+                j4 = chords[p.chord].pose[self._abduction[p.note.finger]]
+                idx = idx + [self._abduction[p.note.finger]]
+                base, goal = np.append(base, j4), np.append(goal, j4 + sweep / max(reached, 1e-6))
+                frozen, held = np.append(frozen, j4 + sweep), np.append(held, j4 + sweep)
             a, b, h, r, e = np.searchsorted(times, [p.press_start, p.press_start + stop, p.press_start + stop + HOLD_EASE,
                                                     p.release_start, p.release_start + self.lift])
             h = min(h, r)
@@ -639,6 +652,33 @@ class Planner:
             seg = smoothstep5((times[r:e] - p.release_start) / self.lift)
             q[r:e, idx] += (1.0 - seg)[:, None] * (held - base)
         return times, q
+
+    def _sweep(self, pose: np.ndarray, note: Note, idx: list[int], frozen: np.ndarray, own_frozen: np.ndarray
+               ) -> float:
+        """The change of ``note``'s finger abduction (J4) that makes its tip, pressed from
+        ``pose`` to its note-on (press joints at ``frozen``), as far along the keyboard
+        from where it hovered as the same press moves it from its own press pose (press
+        joints at ``own_frozen``); within the joint's range."""
+        along = self.scene.keyboard_pose.rotation()[:, 0]
+        f, j = note.finger, self._abduction[note.finger]
+        side = lambda q: float(self.ik.fingertip(q, f) @ along)  # noqa: E731
+        own_pose = self.poses.hover(f, note.pitch)
+        pressed_own = own_pose.copy()
+        pressed_own[idx] = own_frozen
+        want = side(pressed_own) - side(own_pose)
+        q = pose.copy()
+        q[idx] = frozen
+        start = side(pose)
+        lo, hi = self._abduction_range[note.finger]
+        for _ in range(3):  # Newton steps on the tip's sideways offset
+            off = side(q) - start - want
+            dq = q.copy()
+            dq[j] += 1e-4
+            slope = (side(dq) - start - want - off) / 1e-4
+            if abs(slope) < 1e-6:
+                break
+            q[j] = min(max(q[j] - off / slope, lo), hi)
+        return float(q[j] - pose[j])
 
 
 def _faults(notes: list[Note], r: Rehearsal) -> str:
