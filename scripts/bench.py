@@ -3,7 +3,7 @@
 Each benchmark runs as its own process (so one's warm caches do not flatter another)
 with its default arguments; its printed figures go into the page verbatim, with the
 command and its wall time. Training the default models (scripts/train_default_models.sh,
-about 11 minutes) is not rerun here.
+about 18 minutes) is not rerun here.
 
 Usage: python scripts/bench.py [--out docs/benchmarks.md] [--only ik,sim]
 """
