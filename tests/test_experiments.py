@@ -167,7 +167,7 @@ def test_rehearsal_measures_each_note_of_a_chord(rehearsing):
     assert all(abs(v - 64) <= 20 for v in r.velocity)
     assert all(0.02 < d < 0.5 for d in r.delay)
     assert [len(a) for a in r.at_note_on] == [2, 2, 2]
-    # A press is trained in its own press pose: single notes are never rehearsed.
+    # A note stands trained in its finger's own press pose, and not in another finger's.
     own = rehearsing.poses.hover(2, 62)
     assert rehearsing._trained(own, notes[0]) and not rehearsing._trained(own, notes[1])
 
