@@ -191,7 +191,7 @@ def test_spread_fingers_press_without_sweeping_onto_their_neighbours(rehearsing,
     assert not rehearse(rehearsing, pose, notes, params, [p.delay for p in params]).clean
 
 
-def test_rehearsed_triads_play_and_play_no_worse_than_unrehearsed(rehearsing):
+def test_rehearsed_triads_play_no_worse_than_unrehearsed(rehearsing):
     from pathlib import Path
 
     from pianohand.evaluate import evaluate
