@@ -43,8 +43,10 @@ from pianohand.motion.timing import whole_note_length
 from pianohand.motion.trajectory import JointTrajectory
 from pianohand.press.calibrate import LIFT_TIME
 from pianohand.press.collect import FREEZE_AFTER, HOLD_EASE, hold_reference, hover_settings
+from pianohand.press import hand
+from pianohand.press.hand import HandPress
 from pianohand.press.model import PressModel, PressParams
-from pianohand.rehearse import Rehearsal, rehearse
+from pianohand.rehearse import Rehearsal, rehearse, rehearse_hand_press
 from pianohand.scene import Scene
 from pianohand.score.fingering import Spans, assign_fingers, chord_fingerings
 from pianohand.score.score import Note, Score, Skip, fit_to_range
@@ -58,8 +60,12 @@ MIN_HOLD = 0.03  # s a note sounds at least before its finger may lift
 MIN_IOI = 0.05  # s between consecutive onsets at the fastest (distinct notes, not a smear)
 HOP = 0.03  # m of mount travel along the keyboard above which the hand lifts over the keys
 HOP_HEIGHT = 0.015  # m
+OVER_HEIGHT = 0.03  # m the hand rises to change posture over the keys (fingers swing lower on the way)
 AUTO_REHEARSE = 32  # chords off their press poses up to which a piece is rehearsed by default
 COMPOSITE_TOLERANCE = 0.001  # m a fingertip of a composite hand pose may miss its hover point
+HAND_OFFSETS = 0.01  # s within which a hand-pressed chord's notes must end (the hand lifts them together)
+HAND_SEARCH = 4  # rehearsals at most to find a hand press's descent time
+HAND_VELOCITY_TOLERANCE = 3.0  # MIDI velocity steps within which a hand press's mean velocity is taken
 DEFAULT_RELEASE = 0.09  # s from the lift to the note-off when the press model has no calibration
 
 
@@ -119,6 +125,7 @@ class _Chord:
     pose: np.ndarray | None = None
     held: list[int] = field(default_factory=list)  # earlier notes (indices) held down through this chord
     move: JointTrajectory | None = None
+    hand_press: HandPress | None = None  # pressed by the mount (every note at once), not the fingers
 
     @property
     def fingers(self) -> list[int]:
@@ -158,6 +165,8 @@ class Planner:
         # or None — when a piece has at most AUTO_REHEARSE of them.
         self.rehearse = rehearse
         self._rehearsals: dict[tuple, Rehearsal] = {}
+        self._hand_ik: HandIK | None = None  # hover poses for hand presses (made when first needed)
+        self._hand_presses: dict[tuple, tuple | None] = {}
 
     # ----------------------------------------------------------------- poses
     def _press_joints(self, finger: int) -> tuple[list[int], "callable"]:
@@ -313,7 +322,8 @@ class Planner:
         ctrl = q @ self.A.T + self.c
         plan = Plan(self.ik.joint_names, times, q, ctrl, tuple(planned), tuple(skipped), factor, score.tempo, mode,
                     fastest, adjustments=tuple(adjustments), info={"score": score.name, "hand_positions": positions,
-                          "untrained_chords": untrained, "rehearsed": rehearsed})
+                          "untrained_chords": untrained, "rehearsed": rehearsed,
+                          "hand_pressed": sum(c.hand_press is not None for c in kept)})
         plan.planning_seconds = time.perf_counter() - t0
         return plan
 
@@ -371,20 +381,26 @@ class Planner:
                         pose, held = own, own_held
             else:
                 pose, held = self._pose({n.finger: n.pitch for n in chord.notes}, angled, previous, held)
+            chord_params = None
+            if isinstance(pose, str) and not held and len(chord.notes) > 1 and \
+                    not any((n.onset, n.pitch) in given for n in chord.notes):
+                pose, chord_params = self._reached(chord, pose, angled, previous, rehearse, adjustments)
             if isinstance(pose, str):
                 skipped += [Skip(n, f"{note_name(n.pitch)} with finger {n.finger}: unreachable ({pose})", "unreachable")
                             for n in chord.notes]
                 continue
-            chord_params = [self.press.press_params(n.finger, n.velocity) for n in chord.notes]
             untrained = not all(self._trained(pose, n) for n in chord.notes)
             untrained_chords += untrained
-            if rehearse and untrained:
-                # The chord's own pose (not a hand position's), nothing held, no finger given:
-                # another fingering may be tried.
-                free = (not held and not any((n.onset, n.pitch) in given for n in chord.notes)
-                        and (run_pose[first] is not pose or run_end[first] == first + 1))
-                pose, chord_params = self._rehearsed(chord, pose, chord_params, angled, previous,
-                                                     [notes[i].pitch for i in held.values()], free, adjustments)
+            if chord_params is None:  # (else pressed by the hand, and rehearsed)
+                chord_params = [self.press.press_params(n.finger, n.velocity) for n in chord.notes]
+                if rehearse and untrained:
+                    # The chord's own pose (not a hand position's) and nothing held: the hand
+                    # may press it; and with no finger given, another fingering may be tried.
+                    alone = not held and (run_pose[first] is not pose or run_end[first] == first + 1)
+                    free = alone and not any((n.onset, n.pitch) in given for n in chord.notes)
+                    pose, chord_params = self._rehearsed(chord, pose, chord_params, angled, previous,
+                                                         [notes[i].pitch for i in held.values()], free, alone,
+                                                         adjustments)
             chord.pose = pose
             chord.held = sorted(held.values())
             for n, p in zip(chord.notes, chord_params):
@@ -394,7 +410,9 @@ class Planner:
                 notes.append(n)
                 note_chord.append(len(kept))
                 params.append(p)
-            chord.move = None if previous is None or previous is pose else self._move(previous, pose)
+            # Into and out of a hand press the fingers change depth along the keys: above them.
+            over = chord.hand_press is not None or bool(kept and kept[-1].hand_press is not None)
+            chord.move = None if previous is None or previous is pose else self._move(previous, pose, over)
             previous = pose
             down = set(chord.held) | set(range(len(notes) - len(chord.notes), len(notes)))
             kept.append(chord)
@@ -432,21 +450,52 @@ class Planner:
             self._rehearsals[key] = rehearse(self, pose, notes, params, delays, ignore)
         return self._rehearsals[key]
 
+    def _refingerings(self, chord: _Chord) -> list[tuple[tuple[int, ...], list[Note]]]:
+        """The chord's other fingerings, cheapest first, as (fingers, its notes so fingered)."""
+        was = tuple(chord.fingers)
+        return [(combo, [replace(n, finger=f) for n, f in zip(chord.notes, combo)])
+                for combo in chord_fingerings(tuple(replace(n, finger=None) for n in chord.notes), self.spans)
+                if combo != was]
+
+    def _reached(self, chord: _Chord, reason: str, angled: set[int], previous: np.ndarray | None, rehearse: bool,
+                 adjustments: list[str]) -> tuple[np.ndarray | str, list[PressParams] | None]:
+        """For a chord of free fingers with no pose (``reason``): its pose in the cheapest
+        other fingering that has one (``chord.notes`` refingered; press parameters None,
+        from the model) or else — when rehearsing and no finger is angled — pressed by
+        the hand (:meth:`_hand_pressed`: its pose and rehearsed press parameters); or
+        ``reason`` again. The adjustments say which."""
+        names = "-".join(note_name(n.pitch) for n in chord.notes)
+        was = tuple(chord.fingers)
+        for combo, alt in self._refingerings(chord):
+            pose, _ = self._pose({n.finger: n.pitch for n in alt}, angled, previous, {})
+            if not isinstance(pose, str):
+                adjustments.append(f"{names} at {chord.onset:.2f} s fingered {'-'.join(map(str, combo))} instead of "
+                                   f"{'-'.join(map(str, was))}: {reason}")
+                chord.notes = alt
+                return pose, None
+        if rehearse and not angled:
+            pressed = self._hand_pressed(chord, previous, [], True)
+            if pressed is not None:
+                chord.notes, pose, params, chord.hand_press, played = pressed
+                adjustments.append(f"{names} at {chord.onset:.2f} s pressed by the hand ({played}): {reason}")
+                return pose, params
+        return reason, None
+
     def _rehearsed(self, chord: _Chord, pose: np.ndarray, params: list[PressParams], angled: set[int],
-                   previous: np.ndarray | None, ignore: list[int], free: bool, adjustments: list[str]
-                   ) -> tuple[np.ndarray, list[PressParams]]:
+                   previous: np.ndarray | None, ignore: list[int], free: bool, alone: bool,
+                   adjustments: list[str]) -> tuple[np.ndarray, list[PressParams]]:
         """The chord's pose and press parameters after rehearsing it (:mod:`pianohand.rehearse`):
         the delays its notes showed replace the model's. When it does not sound cleanly
         and ``free``, its other fingerings are rehearsed, cheapest first, and the first
-        that does is taken (``chord.notes`` refingered); the adjustments say so."""
+        that does is taken (``chord.notes`` refingered). When none does and the chord is
+        ``alone`` (nothing held, its own pose) and asks for no angled finger, the hand
+        presses it (:meth:`_hand_pressed`; in another fingering only when ``free``), and
+        ``chord.hand_press`` is set. The adjustments say what was done."""
         r = self._rehearsal(pose, chord.notes, params, ignore)
         names = "-".join(note_name(n.pitch) for n in chord.notes)
         if not r.clean and free and len(chord.notes) > 1:
             was = tuple(chord.fingers)
-            for combo in chord_fingerings(tuple(replace(n, finger=None) for n in chord.notes), self.spans):
-                if combo == was:
-                    continue
-                alt = [replace(n, finger=f) for n, f in zip(chord.notes, combo)]
+            for combo, alt in self._refingerings(chord):
                 alt_pose, _ = self._pose({n.finger: n.pitch for n in alt}, angled, previous, {})
                 if isinstance(alt_pose, str):
                     continue
@@ -457,11 +506,151 @@ class Planner:
                                        f"of {'-'.join(map(str, was))}: {_faults(chord.notes, r)} when rehearsed")
                     chord.notes, pose, params, r = alt, alt_pose, alt_params, alt_r
                     break
+        if not r.clean and alone and not angled and len(chord.notes) > 1:
+            pressed = self._hand_pressed(chord, previous, ignore, free)
+            if pressed is not None:
+                by_fingers = f"pressed by fingers {'-'.join(map(str, chord.fingers))}, {_faults(chord.notes, r)}"
+                chord.notes, pose, params, chord.hand_press, played = pressed
+                adjustments.append(f"{names} at {chord.onset:.2f} s pressed by the hand ({played}): {by_fingers} "
+                                   "when rehearsed")
+                return pose, params
         if not r.clean:
             adjustments.append(f"{names} at {chord.onset:.2f} s with fingers {'-'.join(map(str, chord.fingers))}: "
                                f"{_faults(chord.notes, r)} when rehearsed alone")
         return pose, [replace(p, delay=d, expected_velocity=v, hold=self._hold_in(pose, n, p, at)) if v > 0 else p
                       for n, p, d, v, at in zip(chord.notes, params, r.delay, r.velocity, r.at_note_on)]
+
+    def _hand_targets(self, notes: list[Note]) -> tuple[dict[int, np.ndarray], float]:
+        """Where each finger of a hand-pressed chord hovers, as an offset from its hover
+        point in :attr:`_hand_ik`'s spec (see :mod:`pianohand.press.hand`: along its key, and
+        up by what its key travels less than the deepest), and that deepest travel (m)."""
+        kb = self.scene.keyboard
+        black = any(kb.key(n.pitch).black for n in notes)
+        rot = self.scene.keyboard_pose.rotation()
+        depth, travel, spec_depth = {}, {}, {}
+        for n in notes:
+            key = kb.key(n.pitch)
+            depth[n.finger] = hand.BLACK_DEPTH if key.black else (hand.BESIDE_BLACK_DEPTH if black else hand.DEPTH)
+            spec_depth[n.finger] = self.ik.spec.black_depth if key.black else hand.DEPTH
+            travel[n.finger] = (key.length - depth[n.finger]) * math.sin(key.max_angle)
+        deepest = max(travel.values())
+        return ({f: rot[:, 1] * (depth[f] - spec_depth[f]) + rot[:, 2] * (deepest - travel[f]) for f in depth},
+                deepest)
+
+    def _hand_pose(self, notes: list[Note], previous: np.ndarray | None) -> np.ndarray | None:
+        """A hover pose for pressing ``notes`` by the hand (:meth:`_hand_targets`); None if the
+        IK finds none, or only one where neighbouring fingers overlap by more than hand.OVERLAP."""
+        if self._hand_ik is None:
+            fixed = {j: v for j, v in hand.FIXED.items() if self.scene.hand.prefix + j in self.ik.joint_names}
+            self._hand_ik = HandIK(self.scene, replace(self.ik.spec, white_depth=hand.DEPTH, thumb_height=None),
+                                   fixed=fixed)
+        targets = {n.finger: n.pitch for n in notes}
+        key = ("hand", tuple(sorted(targets.items())))
+        if key not in self._poses_cache:
+            # From the first finger's own press pose (the thumb's turns the wrist aside).
+            first = min(targets, key=lambda f: (f == 1, f))
+            try:
+                start = self.poses.hover(first, targets[first])
+            except ConfigError:
+                start = previous
+            r = self._hand_ik.solve(targets, previous=start, offsets=self._hand_targets(notes)[0])
+            overlap = self._hand_ik.neighbour_overlap(r.q) if r.success else None
+            # A rehearsal starts in the pose; a performance must reach it, fingers not passing through each other.
+            self._poses_cache[key] = (r.q if r.success and (overlap is None or overlap[2] <= hand.OVERLAP)
+                                      else r.reason or "neighbouring fingers overlap")
+        pose = self._poses_cache[key]
+        return None if isinstance(pose, str) else pose
+
+    def _hand_press(self, notes: list[Note], time: float) -> HandPress:
+        """The hand press for ``notes`` from their hand pose, descending over ``time`` s (at
+        least as long as the mount's limits allow)."""
+        hold = self.ik.spec.height + self._hand_targets(notes)[1] + hand.PUSH
+        depth = hold + hand.OVERSHOOT
+        vmax, amax = self.limits.velocity[self._mount_z], self.limits.acceleration[self._mount_z]
+        fastest = hand.shortest_time(depth, vmax, amax)
+        return HandPress(depth, hold, max(time, fastest), max(self.lift, hand.shortest_time(hold, vmax, amax)),
+                         contact=self.ik.spec.height)
+
+    def _hand_pressed(self, chord: _Chord, previous: np.ndarray | None, ignore: list[int], refinger: bool
+                      ) -> tuple[list[Note], np.ndarray, list[PressParams], HandPress, str] | None:
+        """The chord pressed by the hand in its own fingering — or, with ``refinger``, the
+        cheapest other one — that rehearses cleanly, or else the first in which every note
+        sounds once and no other key sounds (a neighbour touched): its notes (refingered),
+        pose, press parameters (the rehearsed delay, velocities and release), hand press
+        and what it played (for the adjustments). None if no fingering does, or the notes
+        do not end together (the hand holds them all). Cached: a piece repeats its chords."""
+        if max(n.offset for n in chord.notes) - min(n.offset for n in chord.notes) > HAND_OFFSETS:
+            return None
+        key = (tuple((n.pitch, n.finger, n.velocity) for n in chord.notes), refinger, tuple(ignore))
+        if key not in self._hand_presses:
+            self._hand_presses[key] = self._search_hand_press(chord, previous, ignore, refinger)
+        found = self._hand_presses[key]
+        if found is None:
+            return None
+        combo, pose, params, press, r = found
+        played = (f"fingers {'-'.join(map(str, combo))}, velocity {'/'.join(str(v) for v in r.velocity)}"
+                  + (f", touching {', '.join(note_name(k) for k in r.touched)}" if r.touched else ""))
+        return [replace(n, finger=f) for n, f in zip(chord.notes, combo)], pose, list(params), press, played
+
+    def _search_hand_press(self, chord: _Chord, previous: np.ndarray | None, ignore: list[int], refinger: bool
+                           ) -> tuple[tuple[int, ...], np.ndarray, list[PressParams], HandPress, Rehearsal] | None:
+        """:meth:`_hand_pressed`'s search, as (fingers, pose, press parameters, hand press,
+        rehearsal)."""
+        fingerings = [(tuple(chord.fingers), chord.notes)] + (self._refingerings(chord) if refinger else [])
+        tried: dict[tuple[int, ...], tuple | None] = {}
+        for strict in (True, False):
+            for combo, notes in fingerings:
+                if combo not in tried:
+                    tried[combo] = self._hand_press_for(notes, previous, ignore)
+                found = tried[combo]
+                if found is not None and (found[0].clean or not strict):
+                    r, pose, params, press = found
+                    return combo, pose, params, press, r
+        return None
+
+    def _hand_press_for(self, notes: list[Note], previous: np.ndarray | None, ignore: list[int]
+                        ) -> tuple[Rehearsal, np.ndarray, list[PressParams], HandPress] | None:
+        """The hand press of ``notes`` as fingered whose rehearsed mean velocity comes
+        nearest the notes' mean (each rehearsal's descent time scaled by the ratio of the
+        key speed it played to the one asked for), with its rehearsal, pose and press
+        parameters; None without a hand pose, or if a note did not sound once, another key
+        sounded or a key did not come up at the lift."""
+        pose = self._hand_pose(notes, previous)
+        if pose is None:
+            return None
+        curve = self.scene.sensing.curve
+        kb = self.scene.keyboard
+        want = float(np.mean([n.velocity for n in notes]))
+        params = [self.press.press_params(n.finger, n.velocity) for n in notes]
+        white = next((n for n in notes if not kb.key(n.pitch).black), notes[0])
+        key = kb.key(white.pitch)
+        # The first guess: the quintic at the speed the velocity asks for where it meets the keys.
+        speed = float(curve.speed(want)) * (key.length - hand.DEPTH) / key.length
+        depth = self._hand_press(notes, 1.0).depth
+        press = self._hand_press(notes, hand.time_for_speed(speed, self.ik.spec.height, depth))
+        best = None
+        for _ in range(HAND_SEARCH):
+            r, release = rehearse_hand_press(self, pose, notes, params, press, ignore)
+            if not all(v > 0 for v in r.velocity) or r.strays or r.doubled or not math.isfinite(release):
+                break
+            played = float(np.mean(r.velocity))
+            if best is None or abs(played - want) < abs(best[0] - want):
+                best = (played, r, release, press)
+            if abs(played - want) <= HAND_VELOCITY_TOLERANCE:
+                break
+            # Velocity is logarithmic in key speed: scale the time by the speed ratio.
+            ratio = float(curve.speed(played) / curve.speed(want))
+            slower = self._hand_press(notes, press.time * ratio)
+            if abs(slower.time - press.time) < 1e-4:
+                break  # at the mount's limits
+            press = slower
+        if best is None:
+            return None
+        _, r, release, press = best
+        delay = float(np.mean(r.delay))  # the chord's notes sound around the onset
+        return r, pose, [replace(p, delay=delay, release=release, releases=(), hold=(), expected_velocity=v,
+                                 lift=press.lift, time_from_start=press.time)
+                         for p, v in zip(params, r.velocity)], press
 
     def _hold_in(self, pose: np.ndarray, note: Note, params: PressParams, at_note_on: tuple[float, ...]
                  ) -> tuple[float, ...]:
@@ -479,38 +668,61 @@ class Planner:
         held = hold_reference(np.asarray(at_note_on), act(base), act(base + goal_of(params) - own))
         return tuple(float(x) for x in held - act(base) + act(own))
 
-    def _move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:
+    def _move(self, a: np.ndarray, b: np.ndarray, over: bool = False) -> JointTrajectory:
         """PTP from ``a`` to ``b``. When the mount travels far along the keyboard the hand
         goes over the keys: the mount up, across and down, three PTPs, with the fingers as
-        they were until the descent, when they take their new posture (cached: pieces
-        return to the same poses)."""
-        key = (a.tobytes(), b.tobytes())
+        they were until the descent, when they take their new posture. With ``over``, or
+        when a fingertip would sweep along the keys (:meth:`_sweeping`), the hand goes up
+        even where it stays, and the fingers change posture up there before it comes down
+        (cached: pieces return to the same poses)."""
+        key = (a.tobytes(), b.tobytes(), over)
         if key not in self._moves:
             if len(self._moves) > 4096:
                 self._moves.clear()
-            self._moves[key] = self._plan_move(a, b)
+            self._moves[key] = self._plan_move(a, b, over)
         return self._moves[key]
 
-    def _plan_move(self, a: np.ndarray, b: np.ndarray) -> JointTrajectory:
+    def _sweeping(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether a fingertip near the keys at both ends moves more than HOP along them from
+        ``a`` to ``b``: moved straight, it would catch the keys on the way."""
+        rot = self.scene.keyboard_pose.rotation()
+        low = self.scene.keyboard_pose.z + self.scene.keyboard.dims.black_rise + 2.0 * self.ik.spec.height
+        for f in range(1, 6):
+            ta, tb = self.ik.fingertip(a, f), self.ik.fingertip(b, f)
+            if max(ta[2], tb[2]) < low and float(np.linalg.norm((rot.T @ (tb - ta))[:2])) > HOP:
+                return True
+        return False
+
+    def _plan_move(self, a: np.ndarray, b: np.ndarray, over: bool) -> JointTrajectory:
         names = self.ik.joint_names
         across_keys = self.scene.keyboard_pose.rotation()[:2, 0]
         travel = abs(float(np.dot(b[self._mount_xy] - a[self._mount_xy], across_keys)))
-        if travel <= HOP:
+        over = over or self._sweeping(a, b)
+        if travel <= HOP and not over:
             return ptp(a, b, self.limits, joint_names=names)
         # The mount goes up, across and down; the rest of the hand changes posture as it
         # comes down over the new keys.
         mount = list(self._mount_xy) + [self._mount_z]
         rest = [i for i in range(len(names)) if i not in mount]
         m_names, r_names = tuple(names[i] for i in mount), tuple(names[i] for i in rest)
+        # Across at one height above both poses: the hand comes down only over the new keys.
         up_a, top_b = a[mount].copy(), b[mount].copy()
-        up_a[2] += HOP_HEIGHT
-        top_b[2] += HOP_HEIGHT
+        up_a[2] = top_b[2] = max(a[self._mount_z], b[self._mount_z]) + (OVER_HEIGHT if over else HOP_HEIGHT)
         legs = [ptp(x, y, self.limits, joint_names=m_names) for x, y in ((a[mount], up_a), (up_a, top_b), (top_b, b[mount]))]
         # Not blended: legs at full speed leave no room for a blend window within the limits
         # (measured: no junction blends at 80-100 % speed, and legs slowed to 70 % so that
         # they blend take longer than these unblended ones).
-        path = JointTrajectory.concatenate([leg for leg in legs if leg.duration > 0] or legs[:1])
         posture = ptp(a[rest], b[rest], self.limits, joint_names=r_names)
+        if over:
+            # Over the keys the fingers change posture; the hand comes down once they have,
+            # and have caught up with it (their servos lag).
+            wait = posture.duration + SETTLE - legs[1].duration
+            if wait > 1e-9:
+                still = np.zeros((2, len(mount)))
+                legs.insert(2, JointTrajectory(m_names, [0.0, wait], np.tile(top_b, (2, 1)), still, still))
+            path = JointTrajectory.concatenate([leg for leg in legs if leg.duration > 0] or legs[:1])
+            return JointTrajectory.stack([(path, 0.0), (posture, legs[0].duration)], names)
+        path = JointTrajectory.concatenate([leg for leg in legs if leg.duration > 0] or legs[:1])
         return JointTrajectory.stack([(path, 0.0), (posture, max(0.0, path.duration - legs[-1].duration))], names)
 
     def _free(self, params: list[PressParams], release: np.ndarray) -> np.ndarray:
@@ -518,7 +730,8 @@ class Planner:
         hover pose and its key is up: the lift, or the longest release the calibration
         measured when the key lingers longer (the finger lags its lifting reference)."""
         longest = np.array([max((r for _, r in p.releases), default=rel) for p, rel in zip(params, release)])
-        return np.maximum(self.lift, np.maximum(release, longest))
+        lift = np.array([p.lift if math.isfinite(p.lift) else self.lift for p in params])
+        return np.maximum(lift, np.maximum(release, longest))
 
     def _requirements(self, chords, notes, note_chord, delay, free):
         """The λ constraints and, per note, the chord before which it must be released.
@@ -619,7 +832,23 @@ class Planner:
             q[times >= end_k] = c.pose
         # Presses on top: quintic to the waypoint, stopped at the note-on, eased to the
         # gentle hold reference, held, lifted.
+        for k, c in enumerate(chords):
+            if c.hand_press is not None:  # the mount presses: every note of the chord at once
+                mine = [p for p in planned if p.chord == k]
+                start, release = min(p.press_start for p in mine), min(p.release_start for p in mine)
+                q[:, self._mount_z] -= hand.descent(times, c.hand_press, start, release)
+                # Each finger holds its key down, flexing as its own press does.
+                hold = hand.FLEX * hand.holding(times, c.hand_press, start, release)
+                for p in mine:
+                    idx, goal_of = self._press_joints(p.note.finger)
+                    try:
+                        own = self.poses.hover(p.note.finger, p.note.pitch)[idx[0]]
+                    except ConfigError:
+                        continue
+                    q[:, idx[0]] += np.sign(goal_of(p.params)[0] - own) * hold
         for p in planned:
+            if chords[p.chord].hand_press is not None:
+                continue
             idx, goal_of = self._press_joints(p.note.finger)
             base = chords[p.chord].pose[idx]
             # The press moves the joints as it did from the finger's own press pose.

@@ -20,12 +20,15 @@ from typing import Sequence
 import numpy as np
 
 from pianohand.keyboard.mjcf import key_body_name
+from pianohand.press.hand import HandPress
 from pianohand.press.model import PressParams
 from pianohand.score.score import Note
 
 LEAD = 0.05  # s at rest at the pose before the earliest press starts
 LISTEN = 0.08  # s after the planned onset that a note may still sound (later is a miss)
 LATE = 0.003  # s a note may sound after its planned onset before it is rehearsed again
+HAND_LEAD = 0.25  # s at rest before a hand press: the fingers settle where their servos hold them
+HAND_HOLD = 0.12  # s a hand-pressed chord is held before its lift when rehearsed
 TOUCH = 0.005  # rad another key may dip under a chord's fingers before it counts as touched
 
 
@@ -98,6 +101,42 @@ def _once(planner, pose, notes, params, delays, ignore) -> Rehearsal:
     touched = sorted((dipped | _touching(planner.scene, sim.data)) - mine - set(strays))
     doubled = sorted({n.pitch for n in notes if sum(e.note == n.pitch for e in events) > 1})
     return Rehearsal(tuple(velocity), tuple(delay), tuple(strays), tuple(touched), tuple(doubled), tuple(at_note_on))
+
+
+def rehearse_hand_press(planner, pose: np.ndarray, notes: Sequence[Note], params: Sequence[PressParams],
+                        press: HandPress, ignore: Sequence[int] = ()) -> tuple[Rehearsal, float]:
+    """Simulate ``notes`` pressed by the hand (:mod:`pianohand.press.hand`) from ``pose``
+    after HAND_LEAD s at rest there, held HAND_HOLD s and lifted: the rehearsal (delays from the descent's start) and
+    the seconds from the lift to the last note-off (NaN if a note never sounded or stayed on)."""
+    from pianohand.plan import Plan, PlannedNote, _Chord
+    from pianohand.sim import Simulator, initial_data
+
+    start = HAND_LEAD
+    lift = start + press.time + HAND_HOLD
+    planned = [PlannedNote(n, lift, lift, start, lift, p, 0) for n, p in zip(notes, params)]
+    times, q = planner._sample([_Chord(list(notes), 0.0, pose=pose, hand_press=press)], planned)
+    end = lift + press.lift + LISTEN
+    keep = times <= end + 1e-9
+    plan = Plan(planner.ik.joint_names, times[keep], q[keep], q[keep] @ planner.A.T + planner.c, tuple(planned), (),
+                1.0, 120.0, "rehearsal", 1.0)
+    sim = Simulator(planner.scene, initial_data(plan, planner.scene))
+    rec = sim.track(plan.times, plan.ctrl, duration=float(plan.times[-1]))
+    ons = [e for e in rec.events if e.on]
+    velocity, delay, off = [], [], []
+    for n in notes:
+        on = next((e for e in ons if e.note == n.pitch), None)
+        velocity.append(int(on.velocity) if on else 0)
+        delay.append(float(on.time - start) if on else math.nan)
+        last = next((e for e in reversed(rec.events) if not e.on and e.note == n.pitch), None)
+        off.append(float(last.time - lift) if on and last is not None and last.time >= lift else math.nan)
+    mine = {n.pitch for n in notes} | set(ignore)
+    strays = sorted({e.note for e in ons if e.note not in mine})
+    dipped = {k for k, down in zip(rec.notes, rec.key_angles.max(axis=0) > TOUCH) if down}
+    touched = sorted(dipped - mine - set(strays))
+    doubled = sorted({n.pitch for n in notes if sum(e.note == n.pitch for e in ons) > 1})
+    r = Rehearsal(tuple(velocity), tuple(delay), tuple(strays), tuple(touched), tuple(doubled),
+                  tuple(() for _ in notes))
+    return r, (max(off) if off and all(math.isfinite(x) for x in off) else math.nan)
 
 
 def _touching(scene, data) -> set[int]:

@@ -12,7 +12,7 @@ range, the mount's included.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mink
 import mujoco
@@ -75,12 +75,22 @@ class IKResult:
 class HandIK:
     """IK for one mounted hand of a :class:`Scene` (keyboard pose from the scene)."""
 
-    def __init__(self, scene: Scene, spec: HoverSpec = HoverSpec(), hand: int = 0):
+    def __init__(self, scene: Scene, spec: HoverSpec = HoverSpec(), hand: int = 0, fixed: dict[str, float] | None = None):
+        """``fixed`` ({joint name without the hand's prefix: value}) holds those joints at
+        those values in every solution."""
         self.scene = scene
         self.spec = spec
         self.hand = scene.hands[hand]
         self.model = build_hand_model(self.hand)
         m = self.model
+        self._fixed: dict[int, float] = {}  # qpos address: value
+        for name, value in (fixed or {}).items():
+            j = m.joint(self.hand.prefix + name).id
+            lo, hi = m.jnt_range[j]
+            if not lo <= value <= hi:
+                raise ConfigError(f"cannot fix {name} at {value}: outside its range [{lo}, {hi}]")
+            m.jnt_range[j] = (value, value)
+            self._fixed[int(m.jnt_qposadr[j])] = float(value)
         self.joint_names = tuple(m.joint(i).name for i in range(m.njnt))
         self._dof = {n: int(m.jnt_dofadr[i]) for i, n in enumerate(self.joint_names)}
         self.configuration = mink.Configuration(m)
@@ -198,15 +208,32 @@ class HandIK:
                             worst = (a, b, -dist)
         return worst
 
+    def neighbour_overlap(self, q: np.ndarray) -> tuple[Finger, Finger, float] | None:
+        """The deepest interpenetration (m) between neighbouring fingers (index–middle,
+        middle–ring, ring–little), or None."""
+        self.configuration.update(q)
+        m, d = self.model, self.configuration.data
+        fingers = [f for f in self.hand.fingers if not f.is_thumb]
+        worst = None
+        fromto = np.zeros(6)
+        for a, b in zip(fingers, fingers[1:]):
+            for g1 in self._finger_geoms[a]:
+                for g2 in self._finger_geoms[b]:
+                    dist = mujoco.mj_geomDistance(m, d, int(g1), int(g2), 0.01, fromto)
+                    if dist < 0 and (worst is None or dist < -worst[2]):
+                        worst = (a, b, -dist)
+        return worst
+
     # ------------------------------------------------------------------ solve
     def solve(self, targets: dict, holds: dict | None = None, previous: np.ndarray | None = None,
               minimal_motion: bool = True, height: float | None = None, max_iterations: int = 120,
-              tolerance: float = TOLERANCE, styles: dict | None = None) -> IKResult:
+              tolerance: float = TOLERANCE, styles: dict | None = None, offsets: dict | None = None) -> IKResult:
         """Place each finger of ``targets`` ({finger: note}) over its key; ``holds``
         ({finger: world point}) keeps fingertips where they are. Starts from ``previous``
         (or the rest posture) and, with ``minimal_motion``, stays close to it. ``styles``
         ({finger: posture name}) overrides the default posture of a target finger
-        (angled over white keys, extended over black)."""
+        (angled over white keys, extended over black). ``offsets`` ({finger: world vector,
+        m}) moves a target finger's hover point."""
         goals = {parse_finger(f): self.scene.keyboard.key(n).note for f, n in targets.items()}
         if len(goals) != len(targets):
             raise ConfigError("a finger is given twice (e.g. as 2 and as ff): give each finger one key")
@@ -223,6 +250,11 @@ class HandIK:
         if q0.shape != (self.model.nq,):
             raise ConfigError(f"previous configuration needs {self.model.nq} values, got {q0.size}")
         key_targets = {f: self.target(f, n, height) for f, n in goals.items()}
+        for f, d in (offsets or {}).items():
+            f = parse_finger(f)
+            if f not in key_targets:
+                raise ConfigError(f"an offset for finger {f.number} ({f.code}), which has no key")
+            key_targets[f] = replace(key_targets[f], point=key_targets[f].point + np.asarray(d, dtype=float))
         tasks: list = [self._coupling]
         for f, kt in key_targets.items():
             self._frame[f].set_target(kt.point)
@@ -290,6 +322,8 @@ class HandIK:
             for t, c in zip(soft, saved):
                 t.cost = c
         q = conf.q.copy()
+        for adr, value in self._fixed.items():  # the QP keeps them within its tolerance; exactly
+            q[adr] = value
         return self._result(q, key_targets, held, idle, it, tolerance)
 
     def _step(self, conf: mink.Configuration, tasks: list) -> np.ndarray | None:

@@ -98,6 +98,7 @@ class PressParams:
     expected_velocity: int = 0
     hold: tuple[float, ...] = ()  # press-actuator reference that holds the key down (J3, J0 or J4)
     releases: tuple[tuple[float, float], ...] = ()  # (hold s, release s) measured, by rising hold
+    lift: float = math.nan  # s the lift takes when not the calibration's (a hand press's)
 
     def release_after(self, hold: float) -> float:
         """Seconds from the lift to the note-off after the key was held ``hold`` s: the
