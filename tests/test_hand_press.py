@@ -163,3 +163,21 @@ def test_fingertips_that_would_sweep_along_the_keys_go_over_them(planner):
     assert not planner._sweeping(one, next_one)
     assert planner._move(one, next_one).positions[:, planner._mount_z].max() <= max(one[planner._mount_z],
                                                                                     next_one[planner._mount_z]) + 1e-9
+
+
+def test_pianohand_play_plays_the_chord_study_whole(tmp_path):
+    """The bundled chord study (its two sixths pressed by the hand): every note, F1 1.0."""
+    import json
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from pianohand.cli import app
+
+    song = Path(__file__).resolve().parents[1] / "assets" / "songs" / "chord_study.mid"
+    r = CliRunner().invoke(app, ["play", str(song), "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert "2 chords pressed by the hand" in r.output
+    metrics = json.loads((tmp_path / "report.json").read_text())["metrics"]
+    assert metrics["note_f1_50ms"]["f1"] == 1.0 and metrics["notes_played"] == 18
+    assert sum("pressed by the hand" in a for a in metrics["adjustments"]) == 2

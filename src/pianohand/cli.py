@@ -298,7 +298,10 @@ def play(
     untrained = perf.plan.info.get("untrained_chords", 0)
     if untrained and not perf.plan.info.get("rehearsed"):
         console.print(f"{untrained} chords stand in poses the press model was not learned in; --rehearse "
-                      "simulates them first and may finger them otherwise (slower planning)")
+                      "simulates them first, may finger them otherwise or press them by the hand (slower planning)")
+    by_hand = perf.plan.info.get("hand_pressed", 0)
+    if by_hand:
+        console.print(f"{by_hand} chords pressed by the hand, the fingers held still (report.json lists them)")
     if "audio" in perf.info:
         console.print(f"audio by the {perf.info['audio']}")
     console.print(f"wrote {', '.join(str(p) for p in perf.files.values())}")
