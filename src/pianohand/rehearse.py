@@ -8,7 +8,9 @@ rest, as the performance presses it (each press started its delay before the ons
 stopped at the note-on, eased to the gentle hold), and the keyboard's events and contacts
 tell which notes sounded (once), when and how loud, which other keys sounded or were
 touched, and where the press joints were at each note-on. A press that sounded later than
-its model said is rehearsed once more with the delay it showed.
+its model said is rehearsed once more with the delay it showed. A chord the hand presses
+(:mod:`pianohand.press.hand`) is rehearsed the same way, held and lifted too, so that its
+release is measured as well (:func:`rehearse_hand_press`).
 """
 
 from __future__ import annotations
@@ -106,8 +108,9 @@ def _once(planner, pose, notes, params, delays, ignore) -> Rehearsal:
 def rehearse_hand_press(planner, pose: np.ndarray, notes: Sequence[Note], params: Sequence[PressParams],
                         press: HandPress, ignore: Sequence[int] = ()) -> tuple[Rehearsal, float]:
     """Simulate ``notes`` pressed by the hand (:mod:`pianohand.press.hand`) from ``pose``
-    after HAND_LEAD s at rest there, held HAND_HOLD s and lifted: the rehearsal (delays from the descent's start) and
-    the seconds from the lift to the last note-off (NaN if a note never sounded or stayed on)."""
+    after HAND_LEAD s at rest there, held HAND_HOLD s and lifted: the rehearsal (delays
+    from the descent's start) and the seconds from the lift to the last note-off (NaN if
+    a note never sounded, or its key came up before the lift)."""
     from pianohand.plan import Plan, PlannedNote, _Chord
     from pianohand.sim import Simulator, initial_data
 
