@@ -103,16 +103,17 @@ def test_a_sixth_the_fingers_cannot_press_is_played_by_the_hand(planner):
     by_fingers = rehearse(planner, pose, notes, params, [p.delay for p in params])
     assert not by_fingers.clean and 0 in by_fingers.velocity
 
-    hand_pose = planner._hand_pose(notes, None)
+    height = planner.ik.spec.height
+    hand_pose = planner._hand_pose(notes, None, height)
     assert hand_pose is not None
-    press = planner._hand_press(notes, 0.2)
+    press = planner._hand_press(notes, 0.2, height)
     r, release = rehearse_hand_press(planner, hand_pose, notes, params, press)
     assert r.clean, r
     assert max(r.delay) - min(r.delay) < 0.005  # together
     assert all(abs(v - 60) <= 12 for v in r.velocity)
     assert 0.0 < release < 0.15
     # Faster descents play louder.
-    louder, _ = rehearse_hand_press(planner, hand_pose, notes, params, planner._hand_press(notes, 0.15))
+    louder, _ = rehearse_hand_press(planner, hand_pose, notes, params, planner._hand_press(notes, 0.15, height))
     assert min(louder.velocity) > max(r.velocity) - 2 and np.mean(louder.velocity) > np.mean(r.velocity) + 3
 
 
@@ -133,10 +134,9 @@ def test_the_planner_plays_unpressable_chords_by_hand(planner):
     hand_notes = [pn for pn in plan.notes if math.isfinite(pn.params.lift)]
     assert sorted({pn.chord for pn in hand_notes}) == [1, 2, 3]
     z = plan.q[:, planner._mount_z]
-    for chord in {pn.chord for pn in hand_notes}:
+    for chord, press in plan.info["hand_presses"].items():
         mine = [pn for pn in hand_notes if pn.chord == chord]
         start, release = mine[0].press_start, mine[0].release_start
-        press = planner._hand_press([pn.note for pn in mine], mine[0].params.time_from_start)
         holding = (plan.times > start + press.time) & (plan.times < release)
         before = plan.times[np.searchsorted(plan.times, start) - 1]
         assert holding.any()

@@ -323,7 +323,8 @@ class Planner:
         plan = Plan(self.ik.joint_names, times, q, ctrl, tuple(planned), tuple(skipped), factor, score.tempo, mode,
                     fastest, adjustments=tuple(adjustments), info={"score": score.name, "hand_positions": positions,
                           "untrained_chords": untrained, "rehearsed": rehearsed,
-                          "hand_pressed": sum(c.hand_press is not None for c in kept)})
+                          "hand_pressed": sum(c.hand_press is not None for c in kept),
+                          "hand_presses": {k: c.hand_press for k, c in enumerate(kept) if c.hand_press is not None}})
         plan.planning_seconds = time.perf_counter() - t0
         return plan
 
@@ -537,15 +538,16 @@ class Planner:
         return ({f: rot[:, 1] * (depth[f] - spec_depth[f]) + rot[:, 2] * (deepest - travel[f]) for f in depth},
                 deepest)
 
-    def _hand_pose(self, notes: list[Note], previous: np.ndarray | None) -> np.ndarray | None:
-        """A hover pose for pressing ``notes`` by the hand (:meth:`_hand_targets`); None if the
-        IK finds none, or only one where neighbouring fingers overlap by more than hand.OVERLAP."""
+    def _hand_pose(self, notes: list[Note], previous: np.ndarray | None, height: float) -> np.ndarray | None:
+        """A hover pose for pressing ``notes`` by the hand (:meth:`_hand_targets`), the
+        fingertips ``height`` above their keys; None if the IK finds none, or only one where
+        neighbouring fingers overlap by more than hand.OVERLAP."""
         if self._hand_ik is None:
             fixed = {j: v for j, v in hand.FIXED.items() if self.scene.hand.prefix + j in self.ik.joint_names}
             self._hand_ik = HandIK(self.scene, replace(self.ik.spec, white_depth=hand.DEPTH, thumb_height=None),
                                    fixed=fixed)
         targets = {n.finger: n.pitch for n in notes}
-        key = ("hand", tuple(sorted(targets.items())))
+        key = ("hand", tuple(sorted(targets.items())), round(height, 6))
         if key not in self._poses_cache:
             # From the first finger's own press pose (the thumb's turns the wrist aside).
             first = min(targets, key=lambda f: (f == 1, f))
@@ -553,7 +555,7 @@ class Planner:
                 start = self.poses.hover(first, targets[first])
             except ConfigError:
                 start = previous
-            r = self._hand_ik.solve(targets, previous=start, offsets=self._hand_targets(notes)[0])
+            r = self._hand_ik.solve(targets, previous=start, offsets=self._hand_targets(notes)[0], height=height)
             overlap = self._hand_ik.neighbour_overlap(r.q) if r.success else None
             # A rehearsal starts in the pose; a performance must reach it, fingers not passing through each other.
             self._poses_cache[key] = (r.q if r.success and (overlap is None or overlap[2] <= hand.OVERLAP)
@@ -561,15 +563,15 @@ class Planner:
         pose = self._poses_cache[key]
         return None if isinstance(pose, str) else pose
 
-    def _hand_press(self, notes: list[Note], time: float) -> HandPress:
-        """The hand press for ``notes`` from their hand pose, descending over ``time`` s (at
-        least as long as the mount's limits allow)."""
-        hold = self.ik.spec.height + self._hand_targets(notes)[1] + hand.PUSH
+    def _hand_press(self, notes: list[Note], time: float, height: float) -> HandPress:
+        """The hand press for ``notes`` from their hand pose ``height`` above the keys,
+        descending over ``time`` s (at least as long as the mount's limits allow)."""
+        hold = height + self._hand_targets(notes)[1] + hand.PUSH
         depth = hold + hand.OVERSHOOT
         vmax, amax = self.limits.velocity[self._mount_z], self.limits.acceleration[self._mount_z]
         fastest = hand.shortest_time(depth, vmax, amax)
         return HandPress(depth, hold, max(time, fastest), max(self.lift, hand.shortest_time(hold, vmax, amax)),
-                         contact=self.ik.spec.height)
+                         contact=height)
 
     def _hand_pressed(self, chord: _Chord, previous: np.ndarray | None, ignore: list[int], refinger: bool
                       ) -> tuple[list[Note], np.ndarray, list[PressParams], HandPress, str] | None:
@@ -611,46 +613,56 @@ class Planner:
     def _hand_press_for(self, notes: list[Note], previous: np.ndarray | None, ignore: list[int]
                         ) -> tuple[Rehearsal, np.ndarray, list[PressParams], HandPress] | None:
         """The hand press of ``notes`` as fingered whose rehearsed mean velocity comes
-        nearest the notes' mean (each rehearsal's descent time scaled by the ratio of the
-        key speed it played to the one asked for), with its rehearsal, pose and press
-        parameters; None without a hand pose, or if a note did not sound once, another key
+        nearest the notes' mean, with its rehearsal, pose and press parameters. At each
+        hover height of hand.HEIGHTS in turn — higher only while the fastest descent the
+        mount allows still plays too softly — the descent time is searched: each
+        rehearsal's time scaled by the ratio of the key speed it played to the one asked
+        for. None without a hand pose, or if a note did not sound once, another key
         sounded or a key did not come up at the lift."""
-        pose = self._hand_pose(notes, previous)
-        if pose is None:
-            return None
         curve = self.scene.sensing.curve
         kb = self.scene.keyboard
         want = float(np.mean([n.velocity for n in notes]))
         params = [self.press.press_params(n.finger, n.velocity) for n in notes]
         white = next((n for n in notes if not kb.key(n.pitch).black), notes[0])
         key = kb.key(white.pitch)
-        # The first guess: the quintic at the speed the velocity asks for where it meets the keys.
+        # The key speed the velocity asks for, where the fingertip meets its key.
         speed = float(curve.speed(want)) * (key.length - hand.DEPTH) / key.length
-        depth = self._hand_press(notes, 1.0).depth
-        press = self._hand_press(notes, hand.time_for_speed(speed, self.ik.spec.height, depth))
         best = None
-        for _ in range(HAND_SEARCH):
-            r, release = rehearse_hand_press(self, pose, notes, params, press, ignore)
-            if not all(v > 0 for v in r.velocity) or r.strays or r.doubled or not math.isfinite(release):
-                break
-            played = float(np.mean(r.velocity))
-            if best is None or abs(played - want) < abs(best[0] - want):
-                best = (played, r, release, press)
-            if abs(played - want) <= HAND_VELOCITY_TOLERANCE:
-                break
-            # Velocity is logarithmic in key speed: scale the time by the speed ratio.
-            ratio = float(curve.speed(played) / curve.speed(want))
-            slower = self._hand_press(notes, press.time * ratio)
-            if abs(slower.time - press.time) < 1e-4:
-                break  # at the mount's limits
-            press = slower
+        for extra in hand.HEIGHTS:
+            height = self.ik.spec.height + extra
+            pose = self._hand_pose(notes, previous, height)
+            if pose is None:
+                continue
+            depth = self._hand_press(notes, 1.0, height).depth
+            press = self._hand_press(notes, hand.time_for_speed(speed, height, depth), height)
+            fastest = sounded = False
+            for _ in range(HAND_SEARCH):
+                r, release = rehearse_hand_press(self, pose, notes, params, press, ignore)
+                if not all(v > 0 for v in r.velocity) or r.strays or r.doubled or not math.isfinite(release):
+                    break
+                sounded = True
+                played = float(np.mean(r.velocity))
+                if best is None or abs(played - want) < abs(best[0] - want):
+                    best = (played, r, release, press, pose)
+                if abs(played - want) <= HAND_VELOCITY_TOLERANCE:
+                    break
+                # Velocity is logarithmic in key speed: scale the time by the speed ratio.
+                ratio = float(curve.speed(played) / curve.speed(want))
+                slower = self._hand_press(notes, press.time * ratio, height)
+                fastest = abs(slower.time - press.time) < 1e-4
+                if fastest:
+                    break  # at the mount's limits
+                press = slower
+            if not sounded or not fastest or best[0] >= want - HAND_VELOCITY_TOLERANCE:
+                break  # higher up only when it sounded, too softly, as fast as the mount allows
         if best is None:
             return None
-        _, r, release, press = best
+        _, r, release, press, pose = best
         delay = float(np.mean(r.delay))  # the chord's notes sound around the onset
-        return r, pose, [replace(p, delay=delay, release=release, releases=(), hold=(), expected_velocity=v,
-                                 lift=press.lift, time_from_start=press.time)
-                         for p, v in zip(params, r.velocity)], press
+        # The fingers' own velocity ranges do not bound the hand: the velocity asked for stands.
+        return r, pose, [replace(p, velocity=n.velocity, clamped=False, delay=delay, release=release, releases=(),
+                                 hold=(), expected_velocity=v, lift=press.lift, time_from_start=press.time)
+                         for n, p, v in zip(notes, params, r.velocity)], press
 
     def _hold_in(self, pose: np.ndarray, note: Note, params: PressParams, at_note_on: tuple[float, ...]
                  ) -> tuple[float, ...]:

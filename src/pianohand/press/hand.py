@@ -36,6 +36,10 @@ DEPTH = 0.02
 #: the deepest, so that every key reaches its stop at the same descent.
 BLACK_DEPTH = 0.02
 BESIDE_BLACK_DEPTH = 0.035
+#: How much higher than a press pose (m) a hand-pressed chord may hover, tried in turn
+#: while the fastest descent the mount allows plays too softly: from higher up the hand
+#: meets the keys faster (about velocity 80 from the press poses' 15 mm).
+HEIGHTS = (0.0, 0.02, 0.04)
 #: Joints a hand press holds against their stops: the key pushes the little finger's
 #: metacarpal (LFJ5) back toward 0, where its stop, not its soft servo, bears the load.
 FIXED = {"LFJ5": 0.0}
