@@ -648,11 +648,11 @@ class Planner:
                     break
                 # Velocity is logarithmic in key speed: scale the time by the speed ratio.
                 ratio = float(curve.speed(played) / curve.speed(want))
-                slower = self._hand_press(notes, press.time * ratio, height)
-                fastest = abs(slower.time - press.time) < 1e-4
+                scaled = self._hand_press(notes, press.time * ratio, height)
+                fastest = abs(scaled.time - press.time) < 1e-4
                 if fastest:
                     break  # at the mount's limits
-                press = slower
+                press = scaled
             if not sounded or not fastest or best[0] >= want - HAND_VELOCITY_TOLERANCE:
                 break  # higher up only when it sounded, too softly, as fast as the mount allows
         if best is None:

@@ -107,7 +107,7 @@ def holding(times: np.ndarray, press: HandPress, start: float, release: float) -
     rise = smoothstep5(np.clip((t - held) / EASE, 0.0, 1.0))
     at_release = float(smoothstep5(np.array(np.clip((release - held) / EASE, 0.0, 1.0))))
     out = np.where(t < release, rise, at_release * (1.0 - smoothstep5(np.clip((t - release) / press.lift, 0.0, 1.0))))
-    return np.where(t < held, 0.0, out)
+    return np.clip(np.where(t < held, 0.0, out), 0.0, 1.0)  # (the quintic's rounding near 1)
 
 
 def contact_fraction(gap: float, depth: float) -> float:
