@@ -144,7 +144,7 @@ def test_the_planner_plays_unpressable_chords_by_hand(planner):
 
 
 def test_fingertips_that_would_sweep_along_the_keys_go_over_them(planner):
-    """From D4-F4-A4 to D#4-F#4-A#4 with fingers 2-3-5 the fingertips move 60 mm along the
+    """From D4-F4-A4 to D#4-F#4-A#4 with fingers 2-3-5 the fingertips move about 60 mm along the
     keys near them: the hand lifts, changes posture up there and comes down. A finger
     stepping to the next key does not lift the hand."""
     from pianohand.plan import OVER_HEIGHT
