@@ -16,7 +16,7 @@ release is measured as well (:func:`rehearse_hand_press`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -70,39 +70,24 @@ def rehearse(planner, pose: np.ndarray, notes: Sequence[Note], params: Sequence[
 
 
 def _once(planner, pose, notes, params, delays, ignore) -> Rehearsal:
-    from pianohand.plan import Plan, PlannedNote, _Chord
-    from pianohand.sim import Simulator, initial_data
+    from pianohand.plan import PlannedNote, _Chord
 
     onset = LEAD + max(delays)
     planned = [PlannedNote(n, onset, onset + LISTEN, onset - d, onset + LISTEN, p, 0)
                for n, p, d in zip(notes, params, delays)]
-    chords = [_Chord(list(notes), 0.0, pose=pose)]
-    times, q = planner._sample(chords, planned)
-    keep = times <= onset + LISTEN + 1e-9
-    plan = Plan(planner.ik.joint_names, times[keep], q[keep], q[keep] @ planner.A.T + planner.c, tuple(planned), (),
-                1.0, 120.0, "rehearsal", 1.0)
-    sim = Simulator(planner.scene, initial_data(plan, planner.scene))
+    sim, rec = _simulated(planner, _Chord(list(notes), 0.0, pose=pose), planned, onset + LISTEN, frames=True)
+    r = _heard(rec, notes, [pn.press_start for pn in planned], ignore, _touching(planner.scene, sim.data))
     dt = planner.scene.timestep
-    rec = sim.track(plan.times, plan.ctrl, duration=float(plan.times[-1]), frame_rate=1.0 / dt)
     qpos = rec.info["qpos"]  # after every physics step
-    events = [e for e in rec.events if e.on]
-    velocity, delay, at_note_on = [], [], []
-    for n, pn in zip(notes, planned):
-        on = next((e for e in events if e.note == n.pitch), None)
-        velocity.append(int(on.velocity) if on else 0)
-        delay.append(float(on.time - pn.press_start) if on else math.nan)
-        if on:
-            q = qpos[min(len(qpos) - 1, max(0, int(round(on.time / dt)) - 1))]
+    at_note_on = []
+    for n, pn, d in zip(notes, planned, r.delay):
+        if math.isfinite(d):
+            q = qpos[min(len(qpos) - 1, max(0, int(round((pn.press_start + d) / dt)) - 1))]
             adr = [planner.scene.qpos_adr(planner.ik.joint_names[i]) for i in planner._press_joints(n.finger)[0]]
             at_note_on.append((float(q[adr[0]]),) if len(adr) == 1 else (float(q[adr[0]]), float(q[adr[1]] + q[adr[2]])))
         else:
             at_note_on.append(())
-    mine = {n.pitch for n in notes} | set(ignore)
-    strays = sorted({e.note for e in events if e.note not in mine})
-    dipped = {k for k, down in zip(rec.notes, rec.key_angles.max(axis=0) > TOUCH) if down}
-    touched = sorted((dipped | _touching(planner.scene, sim.data)) - mine - set(strays))
-    doubled = sorted({n.pitch for n in notes if sum(e.note == n.pitch for e in events) > 1})
-    return Rehearsal(tuple(velocity), tuple(delay), tuple(strays), tuple(touched), tuple(doubled), tuple(at_note_on))
+    return replace(r, at_note_on=tuple(at_note_on))
 
 
 def rehearse_hand_press(planner, pose: np.ndarray, notes: Sequence[Note], params: Sequence[PressParams],
@@ -111,35 +96,56 @@ def rehearse_hand_press(planner, pose: np.ndarray, notes: Sequence[Note], params
     after HAND_LEAD s at rest there, held HAND_HOLD s and lifted: the rehearsal (delays
     from the descent's start) and the seconds from the lift to the last note-off (NaN if
     a note never sounded, or its key came up before the lift)."""
-    from pianohand.plan import Plan, PlannedNote, _Chord
-    from pianohand.sim import Simulator, initial_data
+    from pianohand.plan import PlannedNote, _Chord
 
     start = HAND_LEAD
     lift = start + press.time + HAND_HOLD
     planned = [PlannedNote(n, lift, lift, start, lift, p, 0) for n, p in zip(notes, params)]
-    times, q = planner._sample([_Chord(list(notes), 0.0, pose=pose, hand_press=press)], planned)
-    end = lift + press.lift + LISTEN
+    chord = _Chord(list(notes), 0.0, pose=pose, hand_press=press)
+    _, rec = _simulated(planner, chord, planned, lift + press.lift + LISTEN, frames=False)
+    r = _heard(rec, notes, [start] * len(notes), ignore)
+    off = []
+    for n, d in zip(notes, r.delay):
+        last = next((e for e in reversed(rec.events) if not e.on and e.note == n.pitch), None)
+        off.append(float(last.time - lift) if math.isfinite(d) and last is not None and last.time >= lift else math.nan)
+    return r, (max(off) if all(math.isfinite(x) for x in off) else math.nan)
+
+
+def _simulated(planner, chord, planned, end: float, frames: bool):
+    """``chord`` played alone as ``planned`` until ``end`` (s), from rest in its pose:
+    the simulator and its recording (with the joints after every physics step when
+    ``frames``)."""
+    from pianohand.plan import Plan
+    from pianohand.sim import Simulator, initial_data
+
+    times, q = planner._sample([chord], planned)
     keep = times <= end + 1e-9
     plan = Plan(planner.ik.joint_names, times[keep], q[keep], q[keep] @ planner.A.T + planner.c, tuple(planned), (),
                 1.0, 120.0, "rehearsal", 1.0)
     sim = Simulator(planner.scene, initial_data(plan, planner.scene))
-    rec = sim.track(plan.times, plan.ctrl, duration=float(plan.times[-1]))
+    rec = sim.track(plan.times, plan.ctrl, duration=float(plan.times[-1]),
+                    frame_rate=1.0 / planner.scene.timestep if frames else None)
+    return sim, rec
+
+
+def _heard(rec, notes: Sequence[Note], starts: Sequence[float], ignore: Sequence[int],
+           contacts: set[int] = frozenset()) -> Rehearsal:
+    """What a rehearsal's recording says of ``notes`` (each press started at ``starts``):
+    each note's first velocity and delay, the other keys that sounded, those pushed down
+    more than TOUCH or in ``contacts`` without sounding, and the notes that sounded twice."""
     ons = [e for e in rec.events if e.on]
-    velocity, delay, off = [], [], []
-    for n in notes:
+    velocity, delay = [], []
+    for n, start in zip(notes, starts):
         on = next((e for e in ons if e.note == n.pitch), None)
         velocity.append(int(on.velocity) if on else 0)
         delay.append(float(on.time - start) if on else math.nan)
-        last = next((e for e in reversed(rec.events) if not e.on and e.note == n.pitch), None)
-        off.append(float(last.time - lift) if on and last is not None and last.time >= lift else math.nan)
     mine = {n.pitch for n in notes} | set(ignore)
     strays = sorted({e.note for e in ons if e.note not in mine})
     dipped = {k for k, down in zip(rec.notes, rec.key_angles.max(axis=0) > TOUCH) if down}
-    touched = sorted(dipped - mine - set(strays))
+    touched = sorted((dipped | set(contacts)) - mine - set(strays))
     doubled = sorted({n.pitch for n in notes if sum(e.note == n.pitch for e in ons) > 1})
-    r = Rehearsal(tuple(velocity), tuple(delay), tuple(strays), tuple(touched), tuple(doubled),
-                  tuple(() for _ in notes))
-    return r, (max(off) if off and all(math.isfinite(x) for x in off) else math.nan)
+    return Rehearsal(tuple(velocity), tuple(delay), tuple(strays), tuple(touched), tuple(doubled),
+                     tuple(() for _ in notes))
 
 
 def _touching(scene, data) -> set[int]:

@@ -202,7 +202,6 @@ def select(rows: list[dict], **match) -> list[dict]:
 
 
 
-
 class Stage:
     """Scenes and planners per repetition's keyboard placement (built once each)."""
 

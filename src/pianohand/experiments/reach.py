@@ -4,7 +4,6 @@ crossings over the thumb, and a few chords."""
 
 from __future__ import annotations
 
-
 from pianohand.experiments.base import Experiment, Settings, figure, save, select
 
 BASE = 60
