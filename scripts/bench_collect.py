@@ -31,11 +31,14 @@ def main() -> None:
     t0 = time.perf_counter()
     sounded = sum(presser.press(draw(settings, i)).velocity > 0 for i in range(args.presses))
     wall = time.perf_counter() - t0
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
-          f"keyboard {args.keyboard}")
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
+        f"keyboard {args.keyboard}"
+    )
     print(f"hover poses: {len(settings.fingers) * len(settings.keys)} in {setup:.1f} s")
-    print(f"presses: {args.presses} in {wall:.1f} s = {args.presses / wall:.1f} presses/s on one core "
-          f"({sounded} sounded)")
+    print(
+        f"presses: {args.presses} in {wall:.1f} s = {args.presses / wall:.1f} presses/s on one core ({sounded} sounded)"
+    )
 
 
 if __name__ == "__main__":

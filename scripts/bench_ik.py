@@ -44,10 +44,14 @@ def main() -> None:
             cold.append(time.perf_counter() - t0)
             fails += not r.success
             q = r.q
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, hand {args.hand}")
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, hand {args.hand}"
+    )
     for label, ts in (("warm, next chord", warm), ("warm, same chord", same), ("cold, from rest", cold)):
         ms = np.array(ts) * 1e3
-        print(f"{label:18}: median {np.median(ms):6.2f} ms, 90th percentile {np.percentile(ms, 90):6.2f} ms ({ms.size} solves)")
+        print(
+            f"{label:18}: median {np.median(ms):6.2f} ms, 90th percentile {np.percentile(ms, 90):6.2f} ms ({ms.size} solves)"
+        )
     print(f"five-finger positions not reached: {fails} of {len(chords) * args.repeats}")
 
 

@@ -24,7 +24,7 @@ REPEATS = 3
 
 
 def _ruckig_durations(starts: np.ndarray, goals: np.ndarray, lim: JointLimits, jerk: float) -> tuple[np.ndarray, float]:
-    from ruckig import InputParameter, Result, Ruckig, Trajectory
+    from ruckig import InputParameter, Result, Ruckig, Trajectory  # noqa: PLC0415  (dev extra only: the comparison)
 
     n = starts.shape[1]
     otg = Ruckig(n)
@@ -77,10 +77,12 @@ def main() -> None:
         warnings.simplefilter("ignore", BlendWarning)
         blended = blend(slow, 1.0, lim)
     t_blend = time.perf_counter() - t0
-    print(f"blend (50 % speed motions, radius 1.0): {t_blend / (m - 1) * 1e6:.0f} µs per junction; "
-          f"saved {blended.saved:.2f} s of {blended.stop_and_go_duration:.2f} s "
-          f"({100 * blended.saved / blended.stop_and_go_duration:.1f} %), "
-          f"{sum(j.overlap > 0 for j in blended.junctions)} of {m - 1} junctions blended")
+    print(
+        f"blend (50 % speed motions, radius 1.0): {t_blend / (m - 1) * 1e6:.0f} µs per junction; "
+        f"saved {blended.saved:.2f} s of {blended.stop_and_go_duration:.2f} s "
+        f"({100 * blended.saved / blended.stop_and_go_duration:.1f} %), "
+        f"{sum(j.overlap > 0 for j in blended.junctions)} of {m - 1} junctions blended"
+    )
 
     traj = blended.trajectory
     tq = np.linspace(traj.start_time, traj.end_time, 200_000)
@@ -96,10 +98,14 @@ def main() -> None:
         print("ruckig not installed (pip install ruckig): no reference")
         return
     ratio = ours / theirs
-    print(f"ruckig (jerk {args.jerk:g}): {t_ruckig / m * 1e6:.1f} µs per segment (best of {REPEATS}, "
-          "Python bindings, including setting its inputs)")
-    print(f"duration ours / ruckig: mean {ratio.mean():.6f}, median {np.median(ratio):.6f}, "
-          f"worst {ratio.max():.6f}, best {ratio.min():.6f}")
+    print(
+        f"ruckig (jerk {args.jerk:g}): {t_ruckig / m * 1e6:.1f} µs per segment (best of {REPEATS}, "
+        "Python bindings, including setting its inputs)"
+    )
+    print(
+        f"duration ours / ruckig: mean {ratio.mean():.6f}, median {np.median(ratio):.6f}, "
+        f"worst {ratio.max():.6f}, best {ratio.min():.6f}"
+    )
     print(f"compute time ours / ruckig: {t_ptp / t_ruckig:.2f}")
 
 

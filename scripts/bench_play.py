@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from pianohand.evaluate import evaluate
+from pianohand.evaluation import evaluate
 from pianohand.performance import keyboard_for
 from pianohand.plan import Planner
 from pianohand.scene import build_scene
@@ -56,14 +56,20 @@ def main() -> None:
     rec = simulate(plan, scene)
     r = evaluate(plan, rec)
     print(f"keyboard simulated: {scene.keyboard.describe()}")
-    print(f"piece: {len(score)} notes, {score.duration:.1f} s written at {score.tempo:g} BPM; "
-          f"played at {plan.played_tempo:.1f} BPM ({plan.duration:.1f} s)")
+    print(
+        f"piece: {len(score)} notes, {score.duration:.1f} s written at {score.tempo:g} BPM; "
+        f"played at {plan.played_tempo:.1f} BPM ({plan.duration:.1f} s)"
+    )
     print(f"planner setup (IK model, press model): {setup:.2f} s")
     print(f"planning: {plan.planning_seconds:.2f} s = {plan.planning_seconds / len(score) * 1e3:.2f} ms per note")
-    print(f"simulation: {r.simulation_seconds:.2f} s wall for {r.simulated_seconds:.1f} s = "
-          f"{r.realtime_factor:.1f}x real time")
-    print(f"note F1 (50 ms) {r.note_f1_50ms.f1:.3f}, onset error median {r.onset_error_ms['median']:.1f} ms, "
-          f"velocity MAE {r.velocity_mae:.2f}, skipped {len(plan.skipped)}")
+    print(
+        f"simulation: {r.simulation_seconds:.2f} s wall for {r.simulated_seconds:.1f} s = "
+        f"{r.realtime_factor:.1f}x real time"
+    )
+    print(
+        f"note F1 (50 ms) {r.note_f1_50ms.f1:.3f}, onset error median {r.onset_error_ms['median']:.1f} ms, "
+        f"velocity MAE {r.velocity_mae:.2f}, skipped {len(plan.skipped)}"
+    )
 
 
 if __name__ == "__main__":

@@ -35,16 +35,21 @@ def main() -> None:
         # Each press starts from rest (hand home, keys up); only the physics is timed.
         mujoco.mj_copyData(sim.data, scene.model, rest)
         sim.sensor.reset(sim.data.time, scene.key_angles(sim.data))
-        times, ctrl, _ = press_reference(scene, fingers[i % 4], notes[i % len(notes)], ramp=0.03 + 0.05 * (i % 5),
-                                         data=rest)
+        times, ctrl, _ = press_reference(
+            scene, fingers[i % 4], notes[i % len(notes)], ramp=0.03 + 0.05 * (i % 5), data=rest
+        )
         t0 = time.perf_counter()
         rec = sim.track(times, ctrl)
         wall += time.perf_counter() - t0
         simulated += float(times[-1])
         sounded += len(rec.note_ons())
     steps = simulated / scene.timestep
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
-    print(f"scene: {scene.keyboard.describe()}, hand {args.hand}, nv {scene.model.nv}, timestep {scene.timestep * 1e3:.1f} ms")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    )
+    print(
+        f"scene: {scene.keyboard.describe()}, hand {args.hand}, nv {scene.model.nv}, timestep {scene.timestep * 1e3:.1f} ms"
+    )
     print(f"presses: {args.presses}, notes sounded: {sounded}")
     print(f"simulated {simulated:.2f} s in {wall:.2f} s wall")
     print(f"physics steps per second: {steps / wall:,.0f}")

@@ -29,7 +29,11 @@ def main() -> None:
             print(f"{finger:6} {note:<4} {ramp:8.2f} {' '.join(f'{e.note}:{e.velocity}' for e in ons) or '-'}")
             target += [e.velocity for e in ons if e.note == note]
             stray += sum(1 for e in ons if e.note != note)
-        clean = "target never sounded" if not target else ("only the target" if not stray else f"{stray} other notes also sounded")
+        clean = (
+            "target never sounded"
+            if not target
+            else ("only the target" if not stray else f"{stray} other notes also sounded")
+        )
         if target:
             print(f"  -> {finger}: velocity {min(target)}..{max(target)} on {note} ({clean})")
         else:

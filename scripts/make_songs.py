@@ -22,6 +22,7 @@ from pathlib import Path
 import pretty_midi
 
 from pianohand.fileio import atomic_open
+from pianohand.keyboard.notes import note_name
 
 C4, D4, E4, F4, G4, A4, B4, C5, D5 = 60, 62, 64, 65, 67, 69, 71, 72, 74
 
@@ -34,8 +35,9 @@ def _song(notes: list[tuple[float, float, int, int]], bpm: float) -> pretty_midi
     return pm
 
 
-def _sequence(melody: list[tuple[int, float]], bpm: float, velocity: int = 64, hold: float = 0.9
-              ) -> list[tuple[float, float, int, int]]:
+def _sequence(
+    melody: list[tuple[int, float]], bpm: float, velocity: int = 64, hold: float = 0.9
+) -> list[tuple[float, float, int, int]]:
     """(pitch, beats) → notes, each held ``hold`` of its value."""
     beat = 60.0 / bpm
     t, out = 0.0, []
@@ -47,9 +49,17 @@ def _sequence(melody: list[tuple[int, float]], bpm: float, velocity: int = 64, h
 
 def alle_meine_entchen() -> tuple[list, float]:
     q, h, w = 1.0, 2.0, 4.0
-    melody = ([(C4, q), (D4, q), (E4, q), (F4, q), (G4, h), (G4, h)]
-              + [(A4, q)] * 4 + [(G4, w)] + [(A4, q)] * 4 + [(G4, w)]
-              + [(F4, q)] * 4 + [(E4, h), (E4, h)] + [(D4, q)] * 4 + [(C4, w)])
+    melody = (
+        [(C4, q), (D4, q), (E4, q), (F4, q), (G4, h), (G4, h)]
+        + [(A4, q)] * 4
+        + [(G4, w)]
+        + [(A4, q)] * 4
+        + [(G4, w)]
+        + [(F4, q)] * 4
+        + [(E4, h), (E4, h)]
+        + [(D4, q)] * 4
+        + [(C4, w)]
+    )
     return _sequence(melody, 120.0), 120.0
 
 
@@ -68,14 +78,30 @@ def _chords(chords: list[tuple[tuple[int, ...], float]], bpm: float = 80.0) -> t
 
 
 def chord_study() -> tuple[list, float]:
-    return _chords([((C4, E4, G4), 2.0), ((D4, F4, A4), 2.0), ((E4, G4, B4), 2.0), ((C4, F4, A4), 2.0),
-                    ((D4, G4, B4), 2.0), ((C4, E4, G4), 4.0)])
+    return _chords(
+        [
+            ((C4, E4, G4), 2.0),
+            ((D4, F4, A4), 2.0),
+            ((E4, G4, B4), 2.0),
+            ((C4, F4, A4), 2.0),
+            ((D4, G4, B4), 2.0),
+            ((C4, E4, G4), 4.0),
+        ]
+    )
 
 
 def triads() -> tuple[list, float]:
     """Root-position triads on the C position's degrees: I ii iii IV V I."""
-    return _chords([((C4, E4, G4), 2.0), ((D4, F4, A4), 2.0), ((E4, G4, B4), 2.0), ((F4, A4, C5), 2.0),
-                    ((G4, B4, D5), 2.0), ((C4, E4, G4), 4.0)])
+    return _chords(
+        [
+            ((C4, E4, G4), 2.0),
+            ((D4, F4, A4), 2.0),
+            ((E4, G4, B4), 2.0),
+            ((F4, A4, C5), 2.0),
+            ((G4, B4, D5), 2.0),
+            ((C4, E4, G4), 4.0),
+        ]
+    )
 
 
 def trill() -> tuple[list, float]:
@@ -94,14 +120,18 @@ FINGERS = {
     "trill": lambda notes: [2 if p == D4 else 3 for _, _, p, _ in notes],
     "legato_staccato": lambda notes: [{D4: 2, E4: 3, F4: 4, G4: 5}[p] for _, _, p, _ in notes],
 }
-SONGS = {"alle_meine_entchen": alle_meine_entchen, "c_major_scale": c_major_scale, "chord_study": chord_study,
-         "triads": triads, "trill": trill, "legato_staccato": legato_staccato}
+SONGS = {
+    "alle_meine_entchen": alle_meine_entchen,
+    "c_major_scale": c_major_scale,
+    "chord_study": chord_study,
+    "triads": triads,
+    "trill": trill,
+    "legato_staccato": legato_staccato,
+}
 
 
 def write_fingering(path: Path, notes: list, fingers: list[int]) -> None:
     """PIG format: id onset offset pitch onvel offvel channel finger."""
-    from pianohand.keyboard.notes import note_name
-
     with atomic_open(path, "w") as fh:
         fh.write("//Version: PianoFingering_v170101\n")
         for k, ((on, off, p, v), f) in enumerate(zip(notes, fingers)):

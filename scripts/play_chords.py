@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from pianohand.evaluate import evaluate
+from pianohand.evaluation import evaluate
 from pianohand.keyboard.notes import note_name
 from pianohand.plan import Planner
 from pianohand.scene import build_scene
@@ -49,7 +49,7 @@ def main() -> None:
         wall += time.perf_counter() - t0
         report = evaluate(plan, rec)
         played = rec.notes_played()
-        by_hand = sum("pressed by the hand" in a for a in plan.adjustments)
+        by_hand = sum(a.kind == "hand press" for a in plan.adjustments)
         hand += by_hand
         missed = []
         for k, c in enumerate(chords):
@@ -60,17 +60,24 @@ def main() -> None:
                 continue
             got = {p for t, _, p, _ in played if abs(t - onset) < 0.05}
             if got != set(c):
-                missed.append("-".join(note_name(p) for p in c) + f" (played {'-'.join(note_name(p) for p in sorted(got)) or 'nothing'})")
+                missed.append(
+                    "-".join(note_name(p) for p in c)
+                    + f" (played {'-'.join(note_name(p) for p in sorted(got)) or 'nothing'})"
+                )
         ok = len(chords) - len(missed)
         total_ok += ok
         total += len(chords)
         f1 = report.note_f1_50ms
-        print(f"{family:24} F1 {f1.f1:.3f} (precision {f1.precision:.3f}, recall {f1.recall:.3f})  chords as written {ok}/{len(chords)}  by hand {by_hand}  "
-              f"velocity MAE {report.velocity_mae:.2f}  tempo {plan.played_tempo:.1f}/80 BPM")
+        print(
+            f"{family:24} F1 {f1.f1:.3f} (precision {f1.precision:.3f}, recall {f1.recall:.3f})  chords as written {ok}/{len(chords)}  by hand {by_hand}  "
+            f"velocity MAE {report.velocity_mae:.2f}  tempo {plan.played_tempo:.1f}/80 BPM"
+        )
         for m in missed:
             print(f"  {m}")
-    print(f"all: {total_ok}/{total} chords played as written, {hand} pressed by the hand; "
-          f"planning and simulation {wall:.1f} s")
+    print(
+        f"all: {total_ok}/{total} chords played as written, {hand} pressed by the hand; "
+        f"planning and simulation {wall:.1f} s"
+    )
 
 
 if __name__ == "__main__":

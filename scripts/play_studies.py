@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pianohand.evaluate import evaluate
+from pianohand.evaluation import evaluate
 from pianohand.performance import keyboard_for
 from pianohand.plan import Planner, TempoError
 from pianohand.scene import build_scene
@@ -37,9 +37,11 @@ def run(planner, score, **kw):
 
 def line(name, plan, r):
     o = r.onset_error_ms
-    print(f"{name:34} F1 {r.note_f1_50ms.f1:.3f} (10 ms: {r.note_f1_10ms.f1:.3f})  onset err median {o['median']:.1f} "
-          f"p95 {o['p95']:.1f} max {o['max']:.1f} ms  velocity MAE {r.velocity_mae:.2f}  "
-          f"tempo {plan.played_tempo:.1f}/{plan.written_tempo:.0f} BPM  skipped {len(plan.skipped)}")
+    print(
+        f"{name:34} F1 {r.note_f1_50ms.f1:.3f} (10 ms: {r.note_f1_10ms.f1:.3f})  onset err median {o['median']:.1f} "
+        f"p95 {o['p95']:.1f} max {o['max']:.1f} ms  velocity MAE {r.velocity_mae:.2f}  "
+        f"tempo {plan.played_tempo:.1f}/{plan.written_tempo:.0f} BPM  skipped {len(plan.skipped)}"
+    )
 
 
 def main() -> None:
@@ -64,17 +66,19 @@ def main() -> None:
             break
         bpm -= 5.0
     line(f"Alle meine Entchen at {bpm:.1f} BPM", plan, r)
-    print(f"  highest tempo with F1 = 1.0: {bpm:.1f} BPM (the hand's fastest plan: {fastest.played_tempo:.1f} BPM; "
-          "thesis ~85 BPM)")
+    print(
+        f"  highest tempo with F1 = 1.0: {bpm:.1f} BPM (the hand's fastest plan: {fastest.played_tempo:.1f} BPM; "
+        "thesis ~85 BPM)"
+    )
 
     for name in ("c_major_scale", "chord_study", "triads", "legato_staccato"):
         score = load_score(SONGS / f"{name}.mid")
         plan, rec, r = run(planner_for(score), score)
         line(name, plan, r)
-        if plan.info["untrained_chords"]:
-            print(f"  {plan.info['untrained_chords']} chords off their press poses, rehearsed: {plan.info['rehearsed']}")
+        if plan.untrained_chords:
+            print(f"  {plan.untrained_chords} chords off their press poses, rehearsed: {plan.rehearsed}")
             for a in plan.adjustments:
-                if "rehearsed" in a:
+                if "rehearsed" in a.message:
                     print(f"  {a}")
         if name == "legato_staccato":
             played = rec.notes_played()
@@ -83,8 +87,10 @@ def main() -> None:
             for k in range(3):  # the legato half: each note should reach the next one's onset
                 a, b = matched.get(k), matched.get(k + 1)
                 if a is not None and b is not None:
-                    print(f"  legato {k}->{k + 1}: overlap {(played[a][1] - played[b][0]) * 1e3:+.1f} ms "
-                          f"(written {(ref[k].offset - ref[k + 1].onset) * 1e3:+.1f} ms)")
+                    print(
+                        f"  legato {k}->{k + 1}: overlap {(played[a][1] - played[b][0]) * 1e3:+.1f} ms "
+                        f"(written {(ref[k].offset - ref[k + 1].onset) * 1e3:+.1f} ms)"
+                    )
             errs = [played[matched[k]][1] - ref[k].offset for k in range(4, 8) if k in matched]
             print(f"  staccato releases vs written: {', '.join(f'{e * 1e3:+.1f}' for e in errs)} ms")
 
@@ -102,7 +108,9 @@ def main() -> None:
             print(f"  trill {ioi * 1e3:.0f} ms: too fast for the plan")
             break
         iois = np.diff([x[0] for x in rec.notes_played()])
-        print(f"  trill {ioi * 1e3:.0f} ms: F1 {r.note_f1_50ms.f1:.3f}, played IOI median {np.median(iois) * 1e3:.1f} ms")
+        print(
+            f"  trill {ioi * 1e3:.0f} ms: F1 {r.note_f1_50ms.f1:.3f}, played IOI median {np.median(iois) * 1e3:.1f} ms"
+        )
         if r.note_f1_50ms.f1 >= 0.95:
             best = ioi
         else:

@@ -16,13 +16,13 @@ import csv
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from pianohand.experiments.velocity import KEYS, TARGETS  # the experiment's keys and targets
 from pianohand.fileio import atomic_open
 from pianohand.press.collect import CollectSettings, PressAttempt, Presser, hover_settings
 from pianohand.press.model import PressModel
 from pianohand.scene import build_scene
-
 
 
 def main() -> None:
@@ -32,12 +32,17 @@ def main() -> None:
     ap.add_argument("--out", default="pianohand-out/velocity")
     ap.add_argument("--keyboard", default="48-96")
     ap.add_argument("--octave", type=int, default=0, help="Play the keys this many octaves higher (C5-G5: 1).")
-    ap.add_argument("--uncalibrated", action="store_true", help="The MDN's most likely press alone, without the "
-                                                                "model's simulated calibration.")
+    ap.add_argument(
+        "--uncalibrated",
+        action="store_true",
+        help="The MDN's most likely press alone, without the model's simulated calibration.",
+    )
     args = ap.parse_args()
     model = PressModel.load(args.model) if args.model else PressModel.default()
     head = model.contents.get("data_header", {})
-    presser = Presser(build_scene(keyboard=args.keyboard), CollectSettings(keyboard=args.keyboard, **hover_settings(head)))
+    presser = Presser(
+        build_scene(keyboard=args.keyboard), CollectSettings(keyboard=args.keyboard, **hover_settings(head))
+    )
     rows = []
     for finger, key in KEYS.items():
         if finger not in model.fingers:
@@ -47,8 +52,19 @@ def main() -> None:
             p = model.press_params(finger, target, calibrated=not args.uncalibrated)
             for rep in range(args.repeats):
                 a = presser.press(PressAttempt(len(rows), finger, key, p.j2, p.j3, p.j4, p.time_from_start))
-                rows.append((finger, key, target, p.velocity, p.clamped, rep, a.velocity,
-                             a.duration_to_signal, model.hit_delay(finger, p)))
+                rows.append(
+                    (
+                        finger,
+                        key,
+                        target,
+                        p.velocity,
+                        p.clamped,
+                        rep,
+                        a.velocity,
+                        a.duration_to_signal,
+                        model.press_delay(finger, p),
+                    )
+                )
     out = Path(args.out)
     with atomic_open(out / "velocity.csv", "w", newline="") as fh:
         w = csv.writer(fh)
@@ -66,24 +82,29 @@ def main() -> None:
         mae_all = float(np.mean([abs(x[6] - x[2]) for x in r]))
         derr = [abs(x[7] - x[8]) * 1e3 for x in r if x[6] > 0]
         summary[finger] = (lo, hi, mae_in)
-        print(f"{finger:6} {lo:>3}-{hi:<4} {mae_in:13.2f} {mae_all:8.2f} {np.median(derr) if derr else float('nan'):22.2f}")
+        print(
+            f"{finger:6} {lo:>3}-{hi:<4} {mae_in:13.2f} {mae_all:8.2f} {np.median(derr) if derr else float('nan'):22.2f}"
+        )
     bins = [(1, 20), (21, 40), (41, 60), (61, 80), (81, 100), (101, 127)]
     print("MAE per target bin (all fingers, targets inside each finger's range):")
     for a, b in bins:
-        sel = [abs(x[6] - x[2]) for x in rows if a <= x[2] <= b and model.velocity_range(x[0], not args.uncalibrated)[0] <= x[2] <= model.velocity_range(x[0], not args.uncalibrated)[1]]
+        sel = [
+            abs(x[6] - x[2])
+            for x in rows
+            if a <= x[2] <= b
+            and model.velocity_range(x[0], not args.uncalibrated)[0]
+            <= x[2]
+            <= model.velocity_range(x[0], not args.uncalibrated)[1]
+        ]
         print(f"  {a:>3}-{b:<3}: " + (f"{np.mean(sel):.2f} ({len(sel)} presses)" if sel else "outside every range"))
     _plot(rows, model, out / "velocity.png")
     print(f"wrote {out / 'velocity.csv'} and {out / 'velocity.png'}")
 
 
 def _plot(rows, model, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     fingers = [f for f in KEYS if any(x[0] == f for x in rows)]
-    fig, axes = plt.subplots(len(fingers), 1, figsize=(11, 2.6 * len(fingers)), sharex=True)
+    fig = Figure(figsize=(11, 2.6 * len(fingers)))
+    axes = fig.subplots(len(fingers), 1, sharex=True)
     for ax, f in zip(np.atleast_1d(axes), fingers):
         data = [[x[6] for x in rows if x[0] == f and x[2] == t] for t in TARGETS]
         ax.boxplot(data, positions=TARGETS, widths=3)

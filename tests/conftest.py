@@ -3,6 +3,8 @@ from pathlib import Path
 
 import pytest
 
+from pianohand.scene import build_scene
+
 HERE = Path(__file__).resolve().parent
 
 
@@ -25,6 +27,22 @@ def menagerie() -> str:
 
 @pytest.fixture(scope="session")
 def scene():
-    from pianohand.scene import build_scene
-
     return build_scene()
+
+
+@pytest.fixture
+def calibration() -> dict:
+    """A calibration of four presses of the index finger: one silent, one that did not
+    release, two usable."""
+    return {
+        "hold": 0.15,
+        "lift": 0.08,
+        "fingers": {
+            "ff": {
+                "input": [10, 20, 30, 40],
+                "played": [0, 18, 33, 35],
+                "delay": [float("nan"), 0.30, 0.25, 0.20],
+                "release": [float("nan"), 0.09, 0.08, float("nan")],
+            }
+        },
+    }

@@ -1,8 +1,10 @@
+import csv
+
 import pytest
 from typer.testing import CliRunner
 
-from pianohand import __version__
 from pianohand.cli import app
+from pianohand.version import __version__
 
 runner = CliRunner()
 
@@ -51,8 +53,6 @@ def test_missing_menagerie_is_one_line(monkeypatch, tmp_path):
 
 
 def test_reach_writes_csv_and_png(tmp_path):
-    import csv
-
     r = runner.invoke(app, ["reach", "--out", str(tmp_path), "--max-interval", "2"])
     assert r.exit_code == 0, r.output
     rows = list(csv.DictReader(open(tmp_path / "reach.csv")))

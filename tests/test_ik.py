@@ -8,6 +8,8 @@ import pytest
 
 from pianohand.errors import ConfigError
 from pianohand.ik import HandIK, HoverSpec
+from pianohand.ik.poses import PressPoses
+from pianohand.ik.reach import crossing_reach, pair_reach
 from pianohand.scene import KeyboardPose, build_scene
 
 
@@ -45,12 +47,15 @@ def test_hover_target_sits_over_the_key_in_the_full_scene(ik, scene):
     assert tip[2] - site[2] == pytest.approx(ik.spec.height + ik.hand.finger("ff").tip_radius, abs=1e-9)
 
 
-@pytest.mark.parametrize("chord", [
-    {1: 60, 3: 64, 5: 67},  # C-E-G 1-3-5
-    {1: 60, 2: 64, 3: 67, 5: 72},  # C-E-G-C 1-2-3-5
-    {1: 66, 3: 70, 5: 73},  # F#-A#-C#, a black-key triad
-    {2: 66, 3: 70, 4: 73},
-])
+@pytest.mark.parametrize(
+    "chord",
+    [
+        {1: 60, 3: 64, 5: 67},  # C-E-G 1-3-5
+        {1: 60, 2: 64, 3: 67, 5: 72},  # C-E-G-C 1-2-3-5
+        {1: 66, 3: 70, 5: 73},  # F#-A#-C#, a black-key triad
+        {2: 66, 3: 70, 4: 73},
+    ],
+)
 def test_chords(ik, chord):
     r = ik.solve(chord)
     assert r.success, r.reason
@@ -110,8 +115,6 @@ def test_hover_spec_is_validated():
 
 
 def test_reach_table_spans_and_chords(ik):
-    from pianohand.ik.reach import crossing_reach, pair_reach
-
     thumb_little = pair_reach(ik, 1, 5, 60, max_interval=12)
     # The thesis' hand reached C3-A3 (9 semitones) with thumb and little finger; this one
     # reaches at least that far.
@@ -137,7 +140,14 @@ def test_sliding_a_pose_keeps_the_finger_over_the_new_key():
 
 
 def test_press_poses_do_not_depend_on_the_keyboard_preset():
-    from pianohand.ik.poses import PressPoses
-
     poses = [PressPoses(HandIK(build_scene(keyboard=kb))).reference(3, False)[1] for kb in ("53-72", "full")]
     assert np.allclose(poses[0][4:], poses[1][4:], atol=1e-8)  # joints beyond the mount
+
+
+def test_fixed_joints_hold_in_every_solution(scene):
+    ik = HandIK(scene, fixed={"LFJ5": 0.0})
+    r = ik.solve({2: 60, 3: 65, 5: 69})
+    assert r.success, r.reason
+    assert r.q[ik.joint_names.index(f"{scene.hand.prefix}LFJ5")] == 0.0
+    with pytest.raises(ConfigError, match="outside its range"):
+        HandIK(scene, fixed={"LFJ5": -1.0})

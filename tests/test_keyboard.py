@@ -1,6 +1,7 @@
 import math
 
 import numpy as np
+import pretty_midi
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -20,8 +21,6 @@ def test_presets_ranges_and_counts():
 
 
 def test_names_follow_pretty_midi():
-    import pretty_midi
-
     for n in range(21, 109):
         assert note_name(n) == pretty_midi.note_number_to_name(n)
         assert parse_note(note_name(n)) == n
@@ -40,6 +39,7 @@ def test_white_key_pitch_and_cutouts():
     whites = [k for k in kb.keys if not k.black]
     xs = np.array([k.center_x for k in whites])
     assert np.allclose(np.diff(xs), 0.0235)
+
     # Back part of C is cut on the right, E on the left, D on both; A0 has no left neighbour.
     def back(k):
         b = k.boxes[1]
@@ -88,4 +88,3 @@ def test_any_white_range_builds_or_fails_clearly(lo, hi):
     else:
         with pytest.raises(ConfigError):
             Keyboard(lo, hi)
-

@@ -9,8 +9,9 @@ from hypothesis import strategies as st
 
 from pianohand.errors import ConfigError
 from pianohand.keyboard.layout import Keyboard
-from pianohand.keyboard.notes import is_black
 from pianohand.keyboard.localize import LineObservation, PlanarPose, fit_pose, two_key_origin
+from pianohand.keyboard.notes import is_black
+from pianohand.probe import ProbeCalibration, calibrate_probe, localize_hidden_keyboard
 
 KB = Keyboard.parse("full")
 WHITES = [n for n in KB.notes if not is_black(n)]
@@ -69,14 +70,16 @@ def test_least_squares_fit_recovers_the_pose_from_key_lines(pose):
 
 
 def test_fit_needs_both_kinds_of_line():
-    obs = [LineObservation((0.0, 0.0), 0, 0.1), LineObservation((0.1, 0.0), 0, 0.2), LineObservation((0.2, 0.0), 0, 0.3)]
+    obs = [
+        LineObservation((0.0, 0.0), 0, 0.1),
+        LineObservation((0.1, 0.0), 0, 0.2),
+        LineObservation((0.2, 0.0), 0, 0.3),
+    ]
     with pytest.raises(ConfigError, match="front-edge point"):
         fit_pose(obs, PlanarPose(0, 0, 0))
 
 
 def test_hidden_keyboard_is_found_by_pressing_keys():
-    from pianohand.probe import ProbeCalibration, calibrate_probe, localize_hidden_keyboard
-
     cal = calibrate_probe("ff")
     # The fingertip (8 mm skin) stops sounding a key a little less than its radius in front
     # of the edge, and leans a fraction of a millimetre sideways.

@@ -41,8 +41,9 @@ def test_mdn_recovers_a_two_branch_inverse_where_a_regressor_returns_the_mean():
     T = torch.tensor(t[:, None], dtype=torch.float32)
     torch.manual_seed(0)
     mdn = MDN(n_in=1, n_out=1, hidden=24, components=3, layers=2)
-    reg = torch.nn.Sequential(torch.nn.Linear(1, 24), torch.nn.Tanh(), torch.nn.Linear(24, 24), torch.nn.Tanh(),
-                              torch.nn.Linear(24, 1))
+    reg = torch.nn.Sequential(
+        torch.nn.Linear(1, 24), torch.nn.Tanh(), torch.nn.Linear(24, 24), torch.nn.Tanh(), torch.nn.Linear(24, 1)
+    )
     for model, loss_fn in ((mdn, lambda m: nll(m(X), T)), (reg, lambda m: ((m(X) - T) ** 2).mean())):
         opt = torch.optim.Adam(model.parameters(), lr=1e-2)
         for _ in range(1200):

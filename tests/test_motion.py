@@ -1,6 +1,7 @@
 """Motion layer: quintics, trajectories, synchronized PTP, blending and time scaling."""
 
 import math
+import subprocess
 import sys
 import warnings
 
@@ -54,8 +55,12 @@ def problems(draw, max_joints=8, proportional=False):
         v, a, d = draw(pos), draw(pos), draw(pos)
         lim = JointLimits(names(n), np.full(n, v), np.full(n, a), np.full(n, d))
     else:
-        lim = JointLimits(names(n), draw(arrays(float, n, elements=pos)), draw(arrays(float, n, elements=pos)),
-                          draw(arrays(float, n, elements=pos)))
+        lim = JointLimits(
+            names(n),
+            draw(arrays(float, n, elements=pos)),
+            draw(arrays(float, n, elements=pos)),
+            draw(arrays(float, n, elements=pos)),
+        )
     return start, goal, lim
 
 
@@ -67,8 +72,10 @@ def dense_max(traj, n=64):
     u = np.linspace(0.0, 1.0, n + 1)
     t = (traj.times[:-1, None] + np.diff(traj.times)[:, None] * u).reshape(-1)
     r, left = traj.sample(t, "right"), traj.sample(t, "left")
-    return (np.maximum(np.abs(r.velocities).max(0), np.abs(left.velocities).max(0)),
-            np.maximum(np.abs(r.accelerations).max(0), np.abs(left.accelerations).max(0)))
+    return (
+        np.maximum(np.abs(r.velocities).max(0), np.abs(left.velocities).max(0)),
+        np.maximum(np.abs(r.accelerations).max(0), np.abs(left.accelerations).max(0)),
+    )
 
 
 def float_floor(traj):
@@ -79,12 +86,14 @@ def float_floor(traj):
         return 0.0, 0.0
     h = np.diff(traj.times).min()
     # Rounding of the knot times (ulp of |t|) shifts positions by up to |v|·ε·|t|.
-    e = np.finfo(float).eps * (max(1.0, np.abs(traj.positions).max())
-                               + np.abs(traj.velocities).max() * np.abs(traj.times).max())
+    e = np.finfo(float).eps * (
+        max(1.0, np.abs(traj.positions).max()) + np.abs(traj.velocities).max() * np.abs(traj.times).max()
+    )
     return 240 * e / h, 720 * e / (h * h)
 
 
 # -- quintic ---------------------------------------------------------------------------
+
 
 @settings(max_examples=300)
 @given(arrays(float, 6, elements=st.floats(-10, 10)), st.floats(0.01, 5.0))
@@ -94,11 +103,33 @@ def test_quintic_meets_six_boundary_conditions_and_eq_2_10(state, duration):
     for s, want in ((0.0, (p0, v0, a0)), (1.0, (p1, v1, a1))):
         got = quintic_evaluate(b, s, duration)
         for g, w in zip(got, want):
-            assert abs(g - w) <= 1e-9 * max(1.0, abs(w), abs(p0), abs(p1), abs(v0) * duration, abs(a0) * duration**2,
-                                             abs(v1) * duration, abs(a1) * duration**2) / min(1.0, duration) ** 2
+            assert (
+                abs(g - w)
+                <= 1e-9
+                * max(
+                    1.0,
+                    abs(w),
+                    abs(p0),
+                    abs(p1),
+                    abs(v0) * duration,
+                    abs(a0) * duration**2,
+                    abs(v1) * duration,
+                    abs(a1) * duration**2,
+                )
+                / min(1.0, duration) ** 2
+            )
     # Eq. 2.10 is the inverse of the matrix of eq. 2.7 applied to the boundary states.
-    A = np.array([[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 2, 0, 0, 0],
-                  [1, 1, 1, 1, 1, 1], [0, 1, 2, 3, 4, 5], [0, 0, 2, 6, 12, 20]], float)
+    A = np.array(
+        [
+            [1, 0, 0, 0, 0, 0],
+            [0, 1, 0, 0, 0, 0],
+            [0, 0, 2, 0, 0, 0],
+            [1, 1, 1, 1, 1, 1],
+            [0, 1, 2, 3, 4, 5],
+            [0, 0, 2, 6, 12, 20],
+        ],
+        float,
+    )
     rhs = np.array([p0, v0 * duration, a0 * duration**2, p1, v1 * duration, a1 * duration**2])
     assert np.allclose(b, np.linalg.solve(A, rhs), rtol=1e-9, atol=1e-9 * max(1.0, np.abs(rhs).max()))
 
@@ -115,6 +146,7 @@ def test_smoothstep5_bounds_and_ends(s):
 
 
 # -- JointTrajectory -------------------------------------------------------------------
+
 
 def test_trajectory_rejects_bad_input_clearly():
     with pytest.raises(TrajectoryError, match="strictly increasing"):
@@ -146,11 +178,15 @@ def test_shift_and_concatenate_keep_the_curve(problem, dt):
     assert np.all(np.diff(both.times) > 0)
     t = np.linspace(0, there.duration, 7)
     assert np.allclose(both.sample(dt + t).positions, there.sample(t).positions, atol=1e-12)
-    assert np.allclose(both.sample(dt + there.duration + t * back.duration / max(there.duration, 1e-12)).positions,
-                       back.sample(t * back.duration / max(there.duration, 1e-12)).positions, atol=1e-9)
+    assert np.allclose(
+        both.sample(dt + there.duration + t * back.duration / max(there.duration, 1e-12)).positions,
+        back.sample(t * back.duration / max(there.duration, 1e-12)).positions,
+        atol=1e-9,
+    )
 
 
 # -- PTP -------------------------------------------------------------------------------
+
 
 @settings(max_examples=300)
 @given(problems(), st.floats(0.05, 1.0), st.floats(0.05, 1.0))
@@ -243,6 +279,7 @@ def test_ptp_zero_motion_and_still_joints():
 
 
 # -- blending --------------------------------------------------------------------------
+
 
 @st.composite
 def sequences(draw):
@@ -362,6 +399,7 @@ def test_a_reversing_joint_at_full_speed_is_joined_stop_and_go_rather_than_excee
 
 # -- time scaling ----------------------------------------------------------------------
 
+
 @settings(max_examples=200)
 @given(problems(max_joints=4), st.floats(0.05, 30.0))
 def test_scaling_to_a_duration_is_exact_and_keeps_the_path(problem, target):
@@ -407,7 +445,9 @@ def test_fit_to_onsets_slows_the_score_just_enough():
     fit = fit_to_onsets(segs, onsets)
     assert fit.slowdown == pytest.approx(segs[0].duration / 1.0) and fit.bottleneck == 0
     assert fit.segments[0].duration == pytest.approx(segs[0].duration, abs=1e-12)
-    assert fit.segments[1].start_time == pytest.approx(fit.onsets[1]) and fit.segments[1].end_time == pytest.approx(fit.onsets[2])
+    assert fit.segments[1].start_time == pytest.approx(fit.onsets[1]) and fit.segments[1].end_time == pytest.approx(
+        fit.onsets[2]
+    )
     easy = fit_to_onsets(segs, [0.0, 10.0, 20.0])
     assert easy.slowdown == 1.0
     with pytest.raises(ConfigError, match="too fast"):
@@ -421,12 +461,12 @@ def test_scale_follows_eq_3_6():
     traj = ptp([0.0, 0.0], [1.0, -0.5], lim)
     out = scale(traj, 0.5)
     assert np.allclose(out.times, traj.times / 0.5)
-    assert np.allclose(out.velocities, traj.velocities * 0.5) and np.allclose(out.accelerations, traj.accelerations * 0.25)
+    assert np.allclose(out.velocities, traj.velocities * 0.5) and np.allclose(
+        out.accelerations, traj.accelerations * 0.25
+    )
 
 
 def test_motion_never_imports_mujoco():
-    import subprocess
-
     code = "import sys, pianohand.motion; sys.exit('mujoco' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 

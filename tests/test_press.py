@@ -10,9 +10,11 @@ from typer.testing import CliRunner
 
 from pianohand.cli import app
 from pianohand.errors import ConfigError
-from pianohand.press.collect import COLUMNS, CollectSettings, collect
+from pianohand.hand.fingers import REFERENCE_KEYS
+from pianohand.press.collect import COLUMNS, HOVER_FIELDS, CollectSettings, PressAttempt, Presser, collect
 from pianohand.press.data import load_press_data
 from pianohand.press.model import PressModel, PressParams, TrainSettings, save, train
+from pianohand.scene import build_scene
 
 runner = CliRunner()
 
@@ -67,7 +69,7 @@ def test_model_file_round_trips_exactly(trained):
     assert loaded["fingers"]["ff"]["y_norm"] == contents["fingers"]["ff"]["y_norm"]
     p = model.press_params(2, 50)
     assert p.finger == "ff" and p.j4 == 0.0 and 0.05 <= p.time_from_start
-    assert model.hit_delay("ff", p) == pytest.approx(0.6 * p.time_from_start, abs=0.03)
+    assert model.press_delay("ff", p) == pytest.approx(0.6 * p.time_from_start, abs=0.03)
     lo, hi = model.velocity_range("ff")
     assert model.press_params("ff", 500).velocity == hi and model.press_params("ff", 500).clamped
 
@@ -81,7 +83,7 @@ def test_foreign_tampered_and_code_carrying_files_are_refused(trained, tmp_path)
     with pytest.raises(ConfigError, match="other dimensions or sensing"):
         PressModel.load(tmp_path / "keys.pt")
     raw = bytearray(path.read_bytes())
-    raw[len(raw) // 2:len(raw) // 2 + 64] = b"\x00" * 64
+    raw[len(raw) // 2 : len(raw) // 2 + 64] = b"\x00" * 64
     (tmp_path / "broken.pt").write_bytes(bytes(raw))
     with pytest.raises(ConfigError, match="not a readable press model|damaged"):
         PressModel.load(tmp_path / "broken.pt")
@@ -145,68 +147,51 @@ def test_the_shipped_default_model_loads_and_answers():
         assert 1 <= lo < hi <= 127
         p = model.press_params(f, (lo + hi) / 2)
         assert 0.05 <= p.time_from_start <= 2.0 and not p.clamped
-        assert 0.0 < model.hit_delay(f, p) < 2.0
+        assert 0.0 < model.press_delay(f, p) < 2.0
     with pytest.raises(ConfigError, match="does not exist"):
         PressModel.default("menagerie")
 
 
-def test_calibration_picks_the_press_that_played_closest(trained):
-    from pianohand.press.calibrate import choose, played_range
-
+def test_a_calibrated_model_plays_the_press_that_played_closest(trained, calibration):
     _, contents, _ = trained
-    cal = {"hold": 0.15, "lift": 0.08, "fingers": {"ff": {
-        "input": [10, 20, 30, 40], "played": [0, 18, 33, 35],
-        "delay": [float("nan"), 0.30, 0.25, 0.20], "release": [float("nan"), 0.09, 0.08, float("nan")]}}}
-    assert choose(cal, "ff", 31) == 2 and choose(cal, "ff", 5) == 1  # 0 and unreleased presses never chosen
-    assert played_range(cal, "ff") == (18, 33)
+    cal = calibration
     model = PressModel({**contents, "calibration": cal})
     p = model.press_params("ff", 31)
-    assert (p.delay, p.release, p.expected_velocity) == (0.25, 0.08, 33)
+    assert (p.press_delay, p.release_delay, p.expected_velocity) == (0.25, 0.08, 33)
     assert p == PressModel({**contents, "calibration": cal}).press_params("ff", 31)
     assert model.velocity_range("ff") == (18, 33) and model.press_params("ff", 60).clamped
     raw = model.press_params("ff", 31, calibrated=False)
-    assert np.isnan(raw.delay) and raw.velocity == 31
+    assert np.isnan(raw.press_delay) and raw.velocity == 31
 
 
-def test_presses_that_do_not_stay_down_when_held_briefly_are_not_chosen():
-    from pianohand.press.calibrate import choose, played_range, releases
-
-    nan = float("nan")
-    cal = {"hold": 0.6, "lift": 0.08, "short_holds": [0.03, 0.15], "fingers": {"ff": {
-        "input": [10, 20, 30], "played": [18, 30, 31], "delay": [0.3, 0.25, 0.2], "release": [0.09, 0.08, 0.1],
-        "release_short": [[0.1, 0.09], [nan, 0.09], [0.12, 0.11]]}}}
-    assert choose(cal, "ff", 30) == 2 and choose(cal, "ff", 20) == 0
-    assert played_range(cal, "ff") == (18, 31)
-    assert releases(cal, "ff", 2) == ((0.03, 0.12), (0.15, 0.11), (0.6, 0.1))
-
-
-def test_release_after_interpolates_the_measured_holds():
+def test_release_delays_interpolate_the_measured_holds():
     measured = ((0.03, 0.16), (0.15, 0.12), (0.6, 0.09))
-    p = PressParams("ff", 0.1, 0.2, 0.0, 0.3, 40, False, release=0.09, releases=measured)
-    assert p.release_after(0.6) == 0.09 and p.release_after(5.0) == 0.09 and p.release_after(0.0) == 0.16
-    assert p.release_after(0.09) == pytest.approx(0.14)
-    assert PressParams("ff", 0.1, 0.2, 0.0, 0.3, 40, False, release=0.09).release_after(0.01) == 0.09
+    p = PressParams("ff", 0.1, 0.2, 0.0, 0.3, 40, False, release_delay=0.09, release_delays=measured)
+    assert p.release_delay_after(0.6) == 0.09 and p.release_delay_after(5.0) == 0.09
+    assert p.release_delay_after(0.0) == 0.16 and p.release_delay_after(0.09) == pytest.approx(0.14)
+    assert PressParams("ff", 0.1, 0.2, 0.0, 0.3, 40, False, release_delay=0.09).release_delay_after(0.01) == 0.09
 
 
 def test_shipped_calibration_replays_in_simulation():
     """A calibrated press, simulated afresh from its press pose, plays what the model says."""
-    from pianohand.hand.fingers import REFERENCE_KEYS
-    from pianohand.press.collect import HOVER_FIELDS, PressAttempt, Presser
-    from pianohand.scene import build_scene
-
     model = PressModel.default()
     head = model.contents["data_header"]
-    presser = Presser(build_scene(keyboard="60-84"),
-                      CollectSettings(keyboard="60-84", **{k: float(head[k]) for k in HOVER_FIELDS}))
+    presser = Presser(
+        build_scene(keyboard="60-84"), CollectSettings(keyboard="60-84", **{k: float(head[k]) for k in HOVER_FIELDS})
+    )
     key = REFERENCE_KEYS[3][0] + 12  # an octave above the calibrated key: the press pose slides
     p = model.press_params("mf", 40)
-    played, release, held_at = presser.press_cycle(PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start),
-                                          model.calibration["hold"], model.calibration["lift"])
+    played, release, held_at = presser.press_cycle(
+        PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start),
+        model.calibration["hold"],
+        model.calibration["lift"],
+    )
     assert played.velocity == p.expected_velocity and abs(played.velocity - 40) <= 3
-    assert played.duration_to_signal == pytest.approx(p.delay, abs=2e-3)
-    assert release == pytest.approx(p.release, abs=2e-3)
+    assert played.duration_to_signal == pytest.approx(p.press_delay, abs=2e-3)
+    assert release == pytest.approx(p.release_delay, abs=2e-3)
     assert np.allclose(held_at, p.hold, atol=1e-3)
     short = model.calibration["short_holds"][0]
-    _, release, _ = presser.press_cycle(PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start), short,
-                                        model.calibration["lift"])
-    assert release == pytest.approx(p.release_after(short), abs=2e-3)
+    _, release, _ = presser.press_cycle(
+        PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start), short, model.calibration["lift"]
+    )
+    assert release == pytest.approx(p.release_delay_after(short), abs=2e-3)

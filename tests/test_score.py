@@ -1,15 +1,29 @@
 """Scores: MIDI and PressGoal loading, range fitting, fingering files and the fingering DP."""
 
 import json
+import subprocess
+import sys
+from dataclasses import replace
 
 import pretty_midi
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pianohand.errors import ConfigError
 from pianohand.keyboard.notes import is_black
-from pianohand.score import (Note, Score, Spans, assign_fingers, fit_to_range, load_midi, load_press_goals,
-                             load_score, read_fingering)
+from pianohand.score import (
+    Note,
+    Score,
+    Spans,
+    assign_fingers,
+    fit_to_range,
+    load_midi,
+    load_press_goals,
+    load_score,
+    read_fingering,
+)
+from pianohand.score.fingering import chord_fingerings
 
 
 def _write_midi(path, notes, drums=(), bpm=120.0):
@@ -32,11 +46,14 @@ def test_midi_notes_tempo_and_drums(tmp_path):
     assert s.notes[1].onset == pytest.approx(0.5, abs=2e-3) and s.tempo == pytest.approx(90.0, abs=0.01)
 
 
-@pytest.mark.parametrize("content, words", [
-    (b"", "is empty"),
-    (b"hello, not a midi file", "not a MIDI file"),
-    (b"MThd\x00\x00\x00\x06\x00\x01\x00\x02\x01\xe0MTrk\x00\x00\x01\x00\x00\x90", "damaged or truncated"),
-])
+@pytest.mark.parametrize(
+    "content, words",
+    [
+        (b"", "is empty"),
+        (b"hello, not a midi file", "not a MIDI file"),
+        (b"MThd\x00\x00\x00\x06\x00\x01\x00\x02\x01\xe0MTrk\x00\x00\x01\x00\x00\x90", "damaged or truncated"),
+    ],
+)
 def test_bad_midi_is_one_clear_line(tmp_path, content, words):
     path = tmp_path / "bad.mid"
     path.write_bytes(content)
@@ -74,16 +91,34 @@ def test_fit_skips_with_reasons_and_shifts_by_octaves():
 
 def test_press_goals_json(tmp_path):
     path = tmp_path / "goals.json"
-    path.write_text(json.dumps([
-        {"target_keys": ["D4"], "fingers": ["2"], "target_velocities": [50], "press_time": [0.4],
-         "angled_fingers": ["ff"], "note_divisor": 4},
-        {"target_keys": ["E4", "G4"], "fingers": ["mf", "5"], "target_velocities": [60, 70], "press_time": [0.9, 0.9],
-         "note_divisor": 2},
-    ]))
+    path.write_text(
+        json.dumps(
+            [
+                {
+                    "target_keys": ["D4"],
+                    "fingers": ["2"],
+                    "target_velocities": [50],
+                    "press_time": [0.4],
+                    "angled_fingers": ["ff"],
+                    "note_divisor": 4,
+                },
+                {
+                    "target_keys": ["E4", "G4"],
+                    "fingers": ["mf", "5"],
+                    "target_velocities": [60, 70],
+                    "press_time": [0.9, 0.9],
+                    "note_divisor": 2,
+                },
+            ]
+        )
+    )
     goals, s = load_press_goals(path, tempo=60.0)
     assert len(goals) == 2 and goals[1].fingers == (3, 5)
-    assert [(n.onset, n.pitch, n.finger, n.angled) for n in s.notes] == [(0.0, 62, 2, True), (1.0, 64, 3, False),
-                                                                          (1.0, 67, 5, False)]
+    assert [(n.onset, n.pitch, n.finger, n.angled) for n in s.notes] == [
+        (0.0, 62, 2, True),
+        (1.0, 64, 3, False),
+        (1.0, 67, 5, False),
+    ]
     path.write_text(json.dumps([{"target_keys": ["D4"], "fingers": [2, 3], "press_time": [0.4]}]))
     with pytest.raises(ConfigError, match="one value per target key"):
         load_press_goals(path)
@@ -92,8 +127,9 @@ def test_press_goals_json(tmp_path):
 def test_pig_fingering_beside_the_midi(tmp_path):
     path = tmp_path / "t.mid"
     _write_midi(path, [(0.0, 0.4, 62, 64), (0.5, 0.9, 64, 64)])
-    (tmp_path / "t.txt").write_text("//Version: PianoFingering_v170101\n0\t0.0\t0.4\tD4\t64\t80\t0\t2\n"
-                                    "1\t0.5\t0.9\tE4\t64\t80\t0\t-3_1\n")
+    (tmp_path / "t.txt").write_text(
+        "//Version: PianoFingering_v170101\n0\t0.0\t0.4\tD4\t64\t80\t0\t2\n1\t0.5\t0.9\tE4\t64\t80\t0\t-3_1\n"
+    )
     assert [n.finger for n in load_score(path).notes] == [2, 3]
     (tmp_path / "t.txt").write_text("0 0.0 0.4 D4 64\n")
     with pytest.raises(ConfigError, match="needs 8 fields"):
@@ -165,3 +201,23 @@ def test_channel_choice(tmp_path):
     assert [n.pitch for n in second] == [72] and second[0].onset == pytest.approx(0.5, abs=1e-3)
     with pytest.raises(ConfigError, match="no notes"):
         load_midi(path, channel=5)
+
+
+def test_chord_fingerings_are_cheapest_first_and_match_the_viterbi():
+    chord = tuple(Note(0.0, 1.0, p, 64) for p in (60, 64, 67))
+    combos = chord_fingerings(chord)
+    assert len(combos) == len(set(combos)) > 3
+    assert all(len(c) == 3 and list(c) == sorted(c) for c in combos)
+    alone = assign_fingers(Score(chord))
+    assert tuple(n.finger for n in alone.notes) == combos[0]
+    given = chord_fingerings((replace_finger(chord[0], 2),) + chord[1:])
+    assert given and all(c[0] == 2 for c in given)
+
+
+def replace_finger(note, finger):
+    return replace(note, finger=finger)
+
+
+def test_scores_never_import_mujoco():
+    code = "import sys, pianohand.score; sys.exit('mujoco' in sys.modules or 'torch' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0

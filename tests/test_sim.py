@@ -1,12 +1,17 @@
+from pathlib import Path
+
 import mido
 import mujoco
 import numpy as np
 import pytest
 
-from pianohand.errors import ConfigError
+from pianohand.errors import ConfigError, SimulationError
+from pianohand.evaluation import evaluate
+from pianohand.plan import Planner
 from pianohand.scene import build_scene
+from pianohand.score import load_score
 from pianohand.scripted import scripted_press
-from pianohand.sim import Simulator
+from pianohand.sim import Simulator, simulate
 
 
 def test_index_finger_press_of_c4_gives_one_note(scene):
@@ -78,8 +83,6 @@ def test_bad_reference_is_refused(scene):
 
 
 def test_instability_is_reported_with_its_time():
-    from pianohand.errors import SimulationError
-
     scene = build_scene(keyboard="pc-200")
     scene.model.opt.timestep = 0.05  # far too coarse for the stiff key stops and servos
     sim = Simulator(scene)
@@ -119,16 +122,6 @@ def test_released_keys_come_back_and_resting_keys_sleep():
     """Resting keys sleep (speed); a key a finger let go of wakes at once, rises and ends
     its note (with MuJoCo's default sleep tolerance a key held down and let go fell asleep
     at the bottom and its note stuck on: 'Alle meine Entchen' lost notes by seconds)."""
-    from pathlib import Path
-
-    import mujoco
-
-    from pianohand.evaluate import evaluate
-    from pianohand.plan import Planner
-    from pianohand.scene import build_scene
-    from pianohand.score import load_score
-    from pianohand.sim import simulate
-
     scene = build_scene(keyboard="48-84")
     planner = Planner(scene)
     plan = planner.plan(load_score(Path(__file__).resolve().parents[1] / "assets" / "songs" / "alle_meine_entchen.mid"))

@@ -2,16 +2,41 @@
 
 from __future__ import annotations
 
+import math
 import sys
+import time
+from pathlib import Path
 from typing import Optional
 
 import typer
 from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+from rich.progress import track as track_progress
 from rich.table import Table
 from rich.text import Text
 
-from pianohand import __version__
 from pianohand.errors import PianohandError
+from pianohand.experiments import EXPERIMENTS, Settings
+from pianohand.experiments import experiment as find_experiment
+from pianohand.experiments import run as run_experiment
+from pianohand.experiments.results import write_results
+from pianohand.hand.fingers import parse_finger
+from pianohand.ik import HandIK
+from pianohand.ik.reach import reach_table, write_csv, write_heatmap
+from pianohand.keyboard.layout import Keyboard
+from pianohand.keyboard.notes import note_name, parse_note
+from pianohand.live import list_ports
+from pianohand.performance import DEFAULT_SONG, PlayOptions
+from pianohand.performance import play as run_play
+from pianohand.press.calibrate import calibrate_contents
+from pianohand.press.calibration import calibration_summary
+from pianohand.press.collect import CollectSettings, existing_attempts
+from pianohand.press.collect import collect as run_collect
+from pianohand.press.data import load_press_data
+from pianohand.press.model import TrainSettings, save, train
+from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
+from pianohand.scene import build_scene
+from pianohand.version import __version__
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="A simulated Shadow Hand that plays the piano.")
 console = Console()
@@ -25,10 +50,13 @@ def _fail(error: Exception) -> None:
 
 def _progress():
     """A rich progress bar on stderr (description, bar, count, time left)."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
-
-    return Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
-                    TimeRemainingColumn(), console=err_console)
+    return Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeRemainingColumn(),
+        console=err_console,
+    )
 
 
 def _pair(name: str, text: str) -> tuple[float, float]:
@@ -48,20 +76,22 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def main(
-    version: Optional[bool] = typer.Option(None, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
+    version: Optional[bool] = typer.Option(
+        None, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
 ) -> None:
     """A simulated Shadow Dexterous Hand that plays the piano in MuJoCo."""
 
 
 @app.command()
 def info(
-    keyboard: str = typer.Option("full", help="Keyboard preset (full, pc-200, 61, 76, 49, 88) or range like 36-84 or C2-C6."),
+    keyboard: str = typer.Option(
+        "full", help="Keyboard preset (full, pc-200, 61, 76, 49, 88) or range like 36-84 or C2-C6."
+    ),
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
 ) -> None:
     """Print the scene: keyboard range, key count, hand, mount, DoF, actuators, timestep."""
     try:
-        from pianohand.scene import build_scene
-
         facts = build_scene(keyboard=keyboard, hand=hand).describe()
     except PianohandError as exc:
         _fail(exc)
@@ -83,30 +113,34 @@ def localize(
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
 ) -> None:
     """Find a keyboard hidden at random poses by pressing keys; print estimated vs true pose."""
-    import math
-
-    from rich.progress import track
-
     try:
-        from pianohand.hand.fingers import parse_finger
-        from pianohand.keyboard.notes import parse_note
-        from pianohand.keyboard.layout import Keyboard
-        from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
-
         notes = check_keys(Keyboard.parse(keyboard), [parse_note(k) for k in keys.split(",") if k.strip()])
         probe_finger = parse_finger(finger)
         cal = calibrate_probe(probe_finger, hand=hand, keyboard=keyboard)
         results = [
             localize_hidden_keyboard(
-                seed=s, notes=notes, finger=probe_finger, max_offset=max_offset,
-                max_yaw=math.radians(max_yaw_deg), keyboard=keyboard, hand=hand, calibration=cal,
+                seed=s,
+                notes=notes,
+                finger=probe_finger,
+                max_offset=max_offset,
+                max_yaw=math.radians(max_yaw_deg),
+                keyboard=keyboard,
+                hand=hand,
+                calibration=cal,
             )
-            for s in track(range(seed, seed + seeds), description="localizing", console=err_console,
-                           transient=True, disable=seeds == 1)
+            for s in track_progress(
+                range(seed, seed + seeds),
+                description="localizing",
+                console=err_console,
+                transient=True,
+                disable=seeds == 1,
+            )
         ]
     except PianohandError as exc:
         _fail(exc)
-    console.print(f"probe calibration: edge offset {cal.edge_offset * 1e3:.2f} mm, lateral offset {cal.lateral_offset * 1e3:.2f} mm")
+    console.print(
+        f"probe calibration: edge offset {cal.edge_offset * 1e3:.2f} mm, lateral offset {cal.lateral_offset * 1e3:.2f} mm"
+    )
     table = Table(title="keyboard localization")
     for col in ("seed", "method", "x (mm)", "y (mm)", "yaw (deg)", "position error (mm)", "yaw error (deg)"):
         table.add_column(col, justify="right")
@@ -115,8 +149,13 @@ def localize(
         table.add_row(str(s), "true", f"{t.x * 1e3:.2f}", f"{t.y * 1e3:.2f}", f"{math.degrees(t.yaw):.3f}", "", "")
         for name, est in (("two-key", r.two_key), (f"{len(r.located)}-key", r.n_key)):
             table.add_row(
-                "", name, f"{est.x * 1e3:.2f}", f"{est.y * 1e3:.2f}", f"{math.degrees(est.yaw):.3f}",
-                f"{r.position_error(est) * 1e3:.3f}", f"{math.degrees(r.yaw_error(est)):.4f}",
+                "",
+                name,
+                f"{est.x * 1e3:.2f}",
+                f"{est.y * 1e3:.2f}",
+                f"{math.degrees(est.yaw):.3f}",
+                f"{r.position_error(est) * 1e3:.3f}",
+                f"{math.degrees(r.yaw_error(est)):.4f}",
             )
     console.print(table)
     summary = Table(title=f"errors over {seeds} pose(s)")
@@ -124,8 +163,13 @@ def localize(
         summary.add_column(col, justify="right")
     for name, e in summarize(results).items():
         label = "two-key" if name == "two_key" else f"{len(notes)}-key"
-        summary.add_row(label, f"{e.mean_position * 1e3:.3f}", f"{e.worst_position * 1e3:.3f}",
-                        f"{math.degrees(e.mean_yaw):.4f}", f"{math.degrees(e.worst_yaw):.4f}")
+        summary.add_row(
+            label,
+            f"{e.mean_position * 1e3:.3f}",
+            f"{e.worst_position * 1e3:.3f}",
+            f"{math.degrees(e.mean_yaw):.4f}",
+            f"{math.degrees(e.worst_yaw):.4f}",
+        )
     console.print(summary)
     presses = sum(r.presses for r in results)
     sim_time = sum(r.sim_time for r in results)
@@ -140,14 +184,7 @@ def reach(
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
 ) -> None:
     """Reachability of the hand (thesis §3.8.4): finger-pair spans, chords, crossings."""
-    from pathlib import Path
-
     try:
-        from pianohand.ik import HandIK
-        from pianohand.ik.reach import reach_table, write_csv, write_heatmap
-        from pianohand.keyboard.notes import note_name, parse_note
-        from pianohand.scene import build_scene
-
         base_note = parse_note(base)
         table = reach_table(HandIK(build_scene(hand=hand)), base_note, max_interval)
         folder = Path(out)
@@ -188,23 +225,28 @@ def collect(
 ) -> None:
     """Collect random single-waypoint presses and what they sounded (thesis §3.7.1)."""
     try:
-        from pianohand.keyboard.notes import parse_note
-        from pianohand.press.collect import CollectSettings, collect as run_collect, existing_attempts
-
-        ranges = {name: _pair(name, value) for name, value in
-                  (("j2_range", j2_range), ("j3_range", j3_range), ("j4_range", j4_range), ("time_range", time_range))
-                  if value is not None}
+        ranges = {
+            name: _pair(name, value)
+            for name, value in (
+                ("j2_range", j2_range),
+                ("j3_range", j3_range),
+                ("j4_range", j4_range),
+                ("time_range", time_range),
+            )
+            if value is not None
+        }
         settings = CollectSettings(
             fingers=tuple(f.strip() for f in fingers.split(",") if f.strip()),
             keys=tuple(parse_note(k) for k in keys.split(",") if k.strip()),
-            seed=seed, hand=hand, keyboard=keyboard, **ranges,
+            seed=seed,
+            hand=hand,
+            keyboard=keyboard,
+            **ranges,
         )
-        from pianohand.keyboard.layout import Keyboard
 
         kb = Keyboard.parse(keyboard)
         for k in settings.keys:
             kb.key(k)
-        from pathlib import Path
 
         done = len(existing_attempts(out)) if resume and Path(out).is_file() and Path(out).stat().st_size else 0
         with _progress() as bar:
@@ -220,44 +262,68 @@ def collect(
 
 @app.command()
 def play(
-    song: Optional[str] = typer.Argument(None, help="MIDI file, or a JSON list of PressGoals (default: the bundled "
-                                                    "Alle meine Entchen)."),
-    out: Optional[str] = typer.Option(None, "--out", help="Folder for played.mid and report.json "
-                                                          "(default: pianohand-out/<song name>/)."),
-    tempo: str = typer.Option("score", help="score (as written, slowed only if too fast), max (as fast as the "
-                                            "hand can), or a BPM."),
+    song: Optional[str] = typer.Argument(
+        None, help="MIDI file, or a JSON list of PressGoals (default: the bundled Alle meine Entchen)."
+    ),
+    out: Optional[str] = typer.Option(
+        None, "--out", help="Folder for played.mid and report.json (default: pianohand-out/<song name>/)."
+    ),
+    tempo: str = typer.Option(
+        "score", help="score (as written, slowed only if too fast), max (as fast as the hand can), or a BPM."
+    ),
     strict: bool = typer.Option(False, "--strict", help="Fail instead of slowing down a passage that is too fast."),
-    rehearse: Optional[bool] = typer.Option(None, "--rehearse/--no-rehearse", help="Simulate each chord whose fingers "
-                                            "stand off their press poses alone first: measured delays and holds, "
-                                            "another fingering if it does not sound cleanly (default: when a piece "
-                                            "has at most 32 such chords)."),
+    rehearse: Optional[bool] = typer.Option(
+        None,
+        "--rehearse/--no-rehearse",
+        help="Simulate each chord whose fingers "
+        "stand off their press poses alone first: measured delays and holds, "
+        "another fingering if it does not sound cleanly (default: when a piece "
+        "has at most 32 such chords).",
+    ),
     track: Optional[str] = typer.Option(None, help="Play one track: its index or name (default: all but drums)."),
     channel: Optional[int] = typer.Option(None, min=0, max=15, help="Play one MIDI channel."),
     transpose: int = typer.Option(0, help="Semitones to shift every note."),
     fit: bool = typer.Option(False, "--fit", help="Shift by octaves so the most notes fit the keyboard."),
-    fingering: Optional[str] = typer.Option(None, help="PIG-style fingering file (default: song.txt beside the MIDI, "
-                                                       "if any; otherwise computed)."),
+    fingering: Optional[str] = typer.Option(
+        None, help="PIG-style fingering file (default: song.txt beside the MIDI, if any; otherwise computed)."
+    ),
     model: Optional[str] = typer.Option(None, help="Press model file (default: the shipped one for the hand)."),
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
-    keyboard: str = typer.Option("auto", help="Keys to simulate: auto (the piece's range and 7 keys either "
-                                              "side), a preset or a range."),
+    keyboard: str = typer.Option(
+        "auto", help="Keys to simulate: auto (the piece's range and 7 keys either side), a preset or a range."
+    ),
     plot: Optional[str] = typer.Option(None, help="Write a planned-vs-played piano roll PNG here."),
     audio: Optional[str] = typer.Option(None, help="Write what the hand played as a WAV file here."),
     video: Optional[str] = typer.Option(None, help="Render an MP4 of the hand here (MUJOCO_GL=egl when headless)."),
-    port: Optional[str] = typer.Option(None, help="Send the events live to this MIDI output port, paced to real "
-                                                  "time (`pianohand ports` lists them)."),
+    port: Optional[str] = typer.Option(
+        None, help="Send the events live to this MIDI output port, paced to real time (`pianohand ports` lists them)."
+    ),
     view: bool = typer.Option(False, "--view", help="Replay the performance in MuJoCo's viewer (needs a display)."),
     force: bool = typer.Option(False, "--force", help="Overwrite existing outputs."),
 ) -> None:
     """Play a MIDI file with the simulated hand; write the MIDI it played and a report."""
     try:
-        from pianohand.performance import DEFAULT_SONG, PlayOptions, play as run_play
-
-        options = PlayOptions(tempo=tempo, strict=strict, rehearse=rehearse, track=track, channel=channel,
-                              transpose=transpose, fit=fit,
-                              fingering=fingering, model=model, hand=hand, keyboard=keyboard, force=force, plot=plot,
-                              audio=audio, video=video, port=port, view=view)
+        options = PlayOptions(
+            tempo=tempo,
+            strict=strict,
+            rehearse=rehearse,
+            track=track,
+            channel=channel,
+            transpose=transpose,
+            fit=fit,
+            fingering=fingering,
+            model=model,
+            hand=hand,
+            keyboard=keyboard,
+            force=force,
+            plot=plot,
+            audio=audio,
+            video=video,
+            port=port,
+            view=view,
+        )
         with _progress() as bar:
+
             def frames(total: int):
                 task = bar.add_task("rendering", total=total)
                 return lambda: bar.advance(task)
@@ -267,25 +333,30 @@ def play(
         _fail(exc)
     except OSError as exc:
         _fail(PianohandError(f"cannot write the outputs: {exc.strerror} ({exc.filename}); choose another --out"))
-    from pathlib import Path
 
     r = perf.report
-    t = Table(title=f"{Path(song).name if song else DEFAULT_SONG.name}: {r.notes_played} notes played of "
-                    f"{r.notes_planned} planned")
+    t = Table(
+        title=f"{Path(song).name if song else DEFAULT_SONG.name}: {r.notes_played} notes played of "
+        f"{r.notes_planned} planned"
+    )
     t.add_column("measure")
     t.add_column("value", justify="right")
     rows = [
         ("note F1 (onsets within 50 ms)", f"{r.note_f1_50ms.f1:.3f}"),
         ("note F1 (within 10 ms)", f"{r.note_f1_10ms.f1:.3f}"),
         ("frame F1 (RoboPianist's)", f"{r.frame_f1.f1:.3f}"),
-        ("onset error median / p95 / max", f"{r.onset_error_ms['median']:.1f} / {r.onset_error_ms['p95']:.1f} / "
-                                           f"{r.onset_error_ms['max']:.1f} ms"),
+        (
+            "onset error median / p95 / max",
+            f"{r.onset_error_ms['median']:.1f} / {r.onset_error_ms['p95']:.1f} / {r.onset_error_ms['max']:.1f} ms",
+        ),
         ("velocity error (MAE)", f"{r.velocity_mae:.2f}"),
         ("tempo written / played", f"{r.written_tempo:.1f} / {r.played_tempo:.1f} BPM"),
         ("fastest tempo the hand allows", f"{r.fastest_tempo:.1f} BPM"),
         ("skipped notes", ", ".join(f"{v} {k}" for k, v in r.skipped.items()) or "none"),
-        ("planning / simulation", f"{r.planning_seconds:.2f} s / {r.simulation_seconds:.2f} s "
-                                  f"({r.realtime_factor:.1f}x real time)"),
+        (
+            "planning / simulation",
+            f"{r.planning_seconds:.2f} s / {r.simulation_seconds:.2f} s ({r.realtime_factor:.1f}x real time)",
+        ),
     ]
     for k, v in rows:
         t.add_row(k, v)
@@ -293,13 +364,17 @@ def play(
     for s in perf.plan.skipped:
         console.print(f"skipped: {s.reason} (at {s.note.onset:.2f} s)")
     if perf.plan.tempo_factor > 1.0 + 1e-9 and perf.plan.tempo_mode == "score":
-        console.print(f"slowed down to {r.played_tempo:.1f} BPM ({perf.plan.tempo_factor:.2f}x the written durations): "
-                      "the hand cannot play it faster")
-    untrained = perf.plan.info.get("untrained_chords", 0)
-    if untrained and not perf.plan.info.get("rehearsed"):
-        console.print(f"{untrained} chords stand in poses the press model was not learned in; --rehearse "
-                      "simulates them first, may finger them otherwise or press them by the hand (slower planning)")
-    by_hand = perf.plan.info.get("hand_pressed", 0)
+        console.print(
+            f"slowed down to {r.played_tempo:.1f} BPM ({perf.plan.tempo_factor:.2f}x the written durations): "
+            "the hand cannot play it faster"
+        )
+    untrained = perf.plan.untrained_chords
+    if untrained and not perf.plan.rehearsed:
+        console.print(
+            f"{untrained} chords stand in poses the press model was not learned in; --rehearse "
+            "simulates them first, may finger them otherwise or press them by the hand (slower planning)"
+        )
+    by_hand = perf.plan.hand_pressed
     if by_hand:
         console.print(f"{by_hand} chords pressed by the hand, the fingers held still (report.json lists them)")
     if "audio" in perf.info:
@@ -313,27 +388,24 @@ def experiment(
     reps: Optional[int] = typer.Option(None, min=1, help="Repetitions (default: the thesis' count)."),
     seed: int = typer.Option(2019, help="Seed of the keyboard placements (and the localization's hidden poses)."),
     out: str = typer.Option("pianohand-out/experiments", help="Folder for NAME.csv, NAME.json and NAME.png."),
-    quick: bool = typer.Option(False, "--quick", help="A small run that checks the outputs (one repetition, "
-                                                      "fewer targets)."),
+    quick: bool = typer.Option(
+        False, "--quick", help="A small run that checks the outputs (one repetition, fewer targets)."
+    ),
     docs: str = typer.Option("docs/results.md", help="With `all`: the results page to regenerate."),
 ) -> None:
     """Run an experiment of the thesis' chapter 4 (or all, regenerating docs/results.md)."""
-    import time
-    from pathlib import Path
-
     try:
-        from pianohand.experiments import EXPERIMENTS, Settings, experiment as find, run
-        from pianohand.experiments.results import write_results
-
-        chosen = list(EXPERIMENTS.values()) if name == "all" else [find(name)]
+        chosen = list(EXPERIMENTS.values()) if name == "all" else [find_experiment(name)]
         settings = Settings(out=Path(out), reps=reps, seed=seed, quick=quick)
         t0 = time.perf_counter()
         with _progress() as bar:
             for exp in chosen:
                 task = bar.add_task(exp.name, total=exp.steps(settings) or None)
-                summary = run(exp, settings, lambda n, task=task: bar.advance(task, n))
-                console.print(f"{exp.name}: wrote {Path(out) / summary['files']['csv']}, .json, .png "
-                              f"({summary['wall_seconds']:.0f} s)")
+                summary = run_experiment(exp, settings, lambda n, task=task: bar.advance(task, n))
+                console.print(
+                    f"{exp.name}: wrote {Path(out) / summary['files']['csv']}, .json, .png "
+                    f"({summary['wall_seconds']:.0f} s)"
+                )
         if name == "all":
             page = write_results(out, docs)
             console.print(f"all experiments: {time.perf_counter() - t0:.0f} s; wrote {page}")
@@ -347,8 +419,6 @@ def experiment(
 def ports() -> None:
     """List the MIDI output ports `pianohand play --port` can send to."""
     try:
-        from pianohand.live import list_ports
-
         names = list_ports()
     except PianohandError as exc:
         _fail(exc)
@@ -368,23 +438,19 @@ def train_mdn(
 ) -> None:
     """Train the press models (an MDN and a duration regressor per finger) from collected data,
     then calibrate them in simulation."""
-    import time
-
     try:
-        from pianohand.press.data import load_press_data
-        from pianohand.press.model import TrainSettings, save, train
-
         t0 = time.perf_counter()
         pressed = load_press_data(data)
         if pressed.header.get("hand", "builtin") != hand:
-            raise PianohandError(f"{data} was collected with the {pressed.header.get('hand')!r} hand, not {hand!r}: "
-                                 "collect data with this hand or pass --hand")
-        contents, metrics = train(pressed, TrainSettings(components=components, hidden=hidden, epochs=epochs,
-                                                         seed=seed))
+            raise PianohandError(
+                f"{data} was collected with the {pressed.header.get('hand')!r} hand, not {hand!r}: "
+                "collect data with this hand or pass --hand"
+            )
+        contents, metrics = train(
+            pressed, TrainSettings(components=components, hidden=hidden, epochs=epochs, seed=seed)
+        )
         trained = time.perf_counter() - t0
         if calibrate:
-            from pianohand.press.calibrate import calibrate_contents
-
             with _progress() as bar:
                 task = bar.add_task("calibrating", total=None)
                 contents = calibrate_contents(contents, progress=lambda: bar.advance(task))
@@ -394,21 +460,39 @@ def train_mdn(
     except OSError as exc:
         _fail(PianohandError(f"cannot write {out}: {exc.strerror}"))
     table = Table(title=f"press models (trained in {trained:.1f} s, {time.perf_counter() - t0:.1f} s in all)")
-    for col in ("finger", "rows", "sounded", "velocity range", "test NLL", "velocity MAE*", "delay median (ms)",
-                "delay p95 (ms)", "all presses: median / p95", "epochs"):
+    for col in (
+        "finger",
+        "rows",
+        "sounded",
+        "velocity range",
+        "test NLL",
+        "velocity MAE*",
+        "delay median (ms)",
+        "delay p95 (ms)",
+        "all presses: median / p95",
+        "epochs",
+    ):
         table.add_column(col, justify="right")
     for m in metrics:
-        table.add_row(m.finger, str(m.rows), str(m.sounded), f"{m.velocity_range[0]}-{m.velocity_range[1]}",
-                      f"{m.test_nll:.3f}", f"{m.velocity_mae:.2f}", f"{m.duration_median_ms:.2f}",
-                      f"{m.duration_p95_ms:.2f}", f"{m.duration_all_median_ms:.1f} / {m.duration_all_p95_ms:.1f}",
-                      str(m.epochs))
+        table.add_row(
+            m.finger,
+            str(m.rows),
+            str(m.sounded),
+            f"{m.velocity_range[0]}-{m.velocity_range[1]}",
+            f"{m.test_nll:.3f}",
+            f"{m.velocity_mae:.2f}",
+            f"{m.duration_median_ms:.2f}",
+            f"{m.duration_p95_ms:.2f}",
+            f"{m.duration_all_median_ms:.1f} / {m.duration_all_p95_ms:.1f}",
+            str(m.epochs),
+        )
     console.print(table)
-    console.print("* on the test presses (held out from training and early stopping), judged by a forward model of the data; "
-                  "`python scripts/velocity_precision.py` measures it in simulation. Delay: held-out presses above "
-                  "velocity 1 (the sensor's floor, where keys creep through the switches), and all of them")
+    console.print(
+        "* on the test presses (held out from training and early stopping), judged by a forward model of the data; "
+        "`python scripts/velocity_precision.py` measures it in simulation. Delay: held-out presses above "
+        "velocity 1 (the sensor's floor, where keys creep through the switches), and all of them"
+    )
     if "calibration" in contents:
-        from pianohand.press.calibrate import calibration_summary
-
         cal = Table(title="calibration: most likely presses simulated")
         for col in ("finger", "velocities played", "mean |played - asked| over them"):
             cal.add_column(col, justify="right")

@@ -9,13 +9,14 @@ import mido
 import numpy as np
 
 from pianohand.errors import ConfigError, ModelNotFoundError
+from pianohand.sim import Recording, Simulator, initial_data
 
 CHUNK = 0.05  # s simulated between sends
 
 
 def _backend():
     try:
-        import rtmidi  # noqa: F401  (python-rtmidi, mido's default backend)
+        import rtmidi  # noqa: F401, PLC0415  (optional: python-rtmidi, mido's default backend)
     except ImportError:
         raise ModelNotFoundError("live MIDI needs python-rtmidi: pip install 'pianohand[midi]'") from None
     return mido
@@ -29,12 +30,11 @@ def list_ports() -> list[str]:
 def play_live(plan, scene, port: str, chunk: float = CHUNK):
     """Simulate ``plan`` in chunks of ``chunk`` s, sending each chunk's events to ``port``
     at their times in real time. Returns the recording, as :func:`~pianohand.sim.simulate`."""
-    from pianohand.sim import Recording, Simulator, initial_data
-
     names = list_ports()
     if port not in names:
-        raise ConfigError(f"no MIDI output port {port!r}: choose one of {', '.join(names) or '(none)'} "
-                          "(`pianohand ports` lists them)")
+        raise ConfigError(
+            f"no MIDI output port {port!r}: choose one of {', '.join(names) or '(none)'} (`pianohand ports` lists them)"
+        )
     sim = Simulator(scene, initial_data(plan, scene))
     events, t, end = [], 0.0, float(plan.times[-1])
     with _backend().open_output(port) as out:
@@ -52,5 +52,12 @@ def play_live(plan, scene, port: str, chunk: float = CHUNK):
         for e in sim.finish():
             out.send(mido.Message("note_off", note=e.note, velocity=e.velocity))
             events.append(e)
-    return Recording(events, tuple(scene.keyboard.notes), np.zeros(0), np.zeros((0, scene.keyboard.n_keys)),
-                     float(sim.data.time), scene.timestep, {"wall": time.perf_counter() - wall0})
+    return Recording(
+        events,
+        tuple(scene.keyboard.notes),
+        np.zeros(0),
+        np.zeros((0, scene.keyboard.n_keys)),
+        float(sim.data.time),
+        scene.timestep,
+        {"wall": time.perf_counter() - wall0},
+    )

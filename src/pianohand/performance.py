@@ -2,23 +2,36 @@
 
 :func:`play` is what ``pianohand play`` runs; notebooks may call it too, or the stages it
 chains (``load_score``, :class:`~pianohand.plan.Planner`, :func:`~pianohand.sim.simulate`,
-:func:`~pianohand.evaluate.evaluate`).
+:func:`~pianohand.evaluation.evaluate`).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import matplotlib
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+
 from pianohand.errors import ConfigError
-from pianohand.evaluate import Report, evaluate
+from pianohand.evaluation import Report, evaluate
 from pianohand.fileio import atomic_open
 from pianohand.keyboard.notes import is_black, note_name
+from pianohand.live import play_live
 from pianohand.plan import Plan, Planner
+from pianohand.press.model import PressModel
+from pianohand.render import render_audio, render_video
+from pianohand.scene import build_scene
 from pianohand.score.score import Score, fit_to_range, load_score
 from pianohand.sim import Recording, simulate
+from pianohand.version import __version__
 
 DEFAULT_SONG = Path(__file__).resolve().parents[2] / "assets" / "songs" / "alle_meine_entchen.mid"
 KEYBOARD_MARGIN = 7  # semitones simulated beyond a piece's lowest and highest notes (the hand's reach past its key)
@@ -76,14 +89,12 @@ def default_out(song: Path) -> Path:
     return Path("pianohand-out") / song.stem
 
 
-def play(song: str | Path | None = None, out: str | Path | None = None, options: PlayOptions = PlayOptions(),
-         progress=None) -> Performance:
+def play(
+    song: str | Path | None = None, out: str | Path | None = None, options: PlayOptions = PlayOptions(), progress=None
+) -> Performance:
     """Play ``song`` (default: the bundled Alle meine Entchen) and write ``played.mid``
     and ``report.json`` (and the piano roll, if asked) into ``out``. Existing outputs
     are refused unless ``options.force``; every file is written atomically."""
-    from pianohand.press.model import PressModel
-    from pianohand.scene import build_scene
-
     if options.port and (options.video or options.view):
         raise ConfigError("--port plays live and keeps no frames: render --video or --view in a separate run")
     song = Path(song) if song is not None else DEFAULT_SONG
@@ -95,8 +106,9 @@ def play(song: str | Path | None = None, out: str | Path | None = None, options:
     existing = [p for p in targets.values() if p.exists()]
     if existing and not options.force:
         raise ConfigError(f"{existing[0]} exists: pass --force to overwrite it, or choose another --out")
-    score = load_score(song, track=options.track, channel=options.channel, transpose=options.transpose,
-                       fingering=options.fingering)
+    score = load_score(
+        song, track=options.track, channel=options.channel, transpose=options.transpose, fingering=options.fingering
+    )
     if options.fit:
         score = fit_to_range(score, LOWEST, HIGHEST, fit=True)
     keyboard = keyboard_for(score) if options.keyboard == "auto" else options.keyboard
@@ -104,8 +116,6 @@ def play(song: str | Path | None = None, out: str | Path | None = None, options:
     model = PressModel.load(options.model, hand=options.hand) if options.model else PressModel.default(options.hand)
     plan = Planner(scene, model, rehearse=options.rehearse).plan(score, tempo=options.tempo, strict=options.strict)
     if options.port:
-        from pianohand.live import play_live
-
         recording = play_live(plan, scene, options.port)
     else:
         frames = options.video_fps if options.video else (60.0 if options.view else None)
@@ -117,14 +127,15 @@ def play(song: str | Path | None = None, out: str | Path | None = None, options:
     if options.plot:
         plot_roll(plan, recording, targets["plot"])
     if options.audio:
-        from pianohand.render import render_audio
-
         perf.info["audio"] = render_audio(recording, targets["audio"])
     if options.video and "qpos" in recording.info:
-        from pianohand.render import render_video
-
-        render_video(scene, recording.info["qpos"], recording.info["frame_rate"], targets["video"],
-                     progress=progress(len(recording.info["qpos"])) if progress else None)
+        render_video(
+            scene,
+            recording.info["qpos"],
+            recording.info["frame_rate"],
+            targets["video"],
+            progress=progress(len(recording.info["qpos"])) if progress else None,
+        )
     if options.view:
         view(scene, recording)
     return perf
@@ -132,14 +143,9 @@ def play(song: str | Path | None = None, out: str | Path | None = None, options:
 
 def view(scene, recording) -> None:
     """Replay a recording's frames in MuJoCo's interactive viewer, in real time."""
-    import os
-    import time
-
-    import mujoco
-
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         raise ConfigError("--view needs a display (none found): use --video out.mp4 instead")
-    import mujoco.viewer
+    import mujoco.viewer  # noqa: PLC0415  (needs a display: loaded only for --view)
 
     data = mujoco.MjData(scene.model)
     qpos, rate = recording.info.get("qpos"), recording.info.get("frame_rate", 60.0)
@@ -168,16 +174,29 @@ def _clean(x):
 
 def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions, keyboard: str) -> None:
     """``report.json``: the metrics, the settings, every planned and played note."""
-    from pianohand import __version__
-
     plan, rec = perf.plan, perf.recording
     data = {
-        "song": str(song), "pianohand": __version__, "keyboard": keyboard, "hand": options.hand,
-        "tempo_mode": plan.tempo_mode, "strict": options.strict,
+        "song": str(song),
+        "pianohand": __version__,
+        "keyboard": keyboard,
+        "hand": options.hand,
+        "tempo_mode": plan.tempo_mode,
+        "strict": options.strict,
         "metrics": perf.report.to_dict(),
-        "planned": [{"onset": n.onset, "offset": n.offset, "pitch": n.note.pitch, "name": note_name(n.note.pitch),
-                     "finger": n.note.finger, "velocity": n.note.velocity, "press_start": n.press_start,
-                     "time_from_start": n.params.time_from_start, "shortened": n.shortened} for n in plan.notes],
+        "planned": [
+            {
+                "onset": n.onset,
+                "offset": n.offset,
+                "pitch": n.note.pitch,
+                "name": note_name(n.note.pitch),
+                "finger": n.note.finger,
+                "velocity": n.note.velocity,
+                "press_start": n.press_start,
+                "time_from_start": n.params.time_from_start,
+                "shortened": n.shortened,
+            }
+            for n in plan.notes
+        ],
         "played": [{"onset": a, "offset": b, "pitch": p, "velocity": v} for a, b, p, v in rec.notes_played()],
     }
     data["metrics"].pop("matches", None)
@@ -189,14 +208,9 @@ def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions
 def plot_roll(plan: Plan, recording: Recording, path: str | Path) -> None:
     """Target (outlined) and played (filled, shaded by velocity) piano roll, as thesis
     Fig. 4.13-4.15."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Rectangle
-
-    fig, ax = plt.subplots(figsize=(10, 4))
-    cmap = plt.get_cmap("viridis")
+    fig = Figure(figsize=(10, 4))
+    ax = fig.subplots()
+    cmap = matplotlib.colormaps["viridis"]
     for on, off, p, v in plan.expected():
         ax.add_patch(Rectangle((on, p - 0.45), off - on, 0.9, fill=False, edgecolor="0.3", lw=1.0))
     for on, off, p, v in recording.notes_played():
@@ -206,11 +220,12 @@ def plot_roll(plan: Plan, recording: Recording, path: str | Path) -> None:
     ax.set_ylim(min(pitches) - 2, max(pitches) + 2)
     ax.set_yticks(sorted(set(pitches)), [note_name(p) for p in sorted(set(pitches))])
     ax.set_xlabel("time (s)")
-    ax.set_title(f"{plan.info.get('score', '')}: planned (outline) and played (fill, colour = velocity) "
-                 f"at {plan.played_tempo:.0f} BPM", fontsize=9)
-    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, 127))
+    ax.set_title(
+        f"{plan.score_name}: planned (outline) and played (fill, colour = velocity) at {plan.played_tempo:.0f} BPM",
+        fontsize=9,
+    )
+    sm = ScalarMappable(cmap=cmap, norm=Normalize(0, 127))
     fig.colorbar(sm, ax=ax, label="MIDI velocity")
     fig.tight_layout()
     with atomic_open(path, "wb") as fh:
         fig.savefig(fh, format="png", dpi=110)
-    plt.close(fig)

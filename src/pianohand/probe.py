@@ -19,10 +19,10 @@ import numpy as np
 
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import Finger, parse_finger
+from pianohand.keyboard.layout import Keyboard
 from pianohand.keyboard.localize import LineObservation, PlanarPose, fit_pose, two_key_origin
 from pianohand.keyboard.notes import is_black, note_name
 from pianohand.motion import smoothstep5
-from pianohand.keyboard.layout import Keyboard
 from pianohand.scene import KeyboardPose, Scene, build_scene
 from pianohand.sim import Simulator
 
@@ -125,7 +125,9 @@ def _boundary(prober: Prober, inside: np.ndarray, direction: np.ndarray, note: i
         if note not in notes:
             return _bisect(prober, last, nxt, note)
         last = nxt
-    raise ConfigError(f"{note_name(note)} kept sounding {12 * step * 1e3:.0f} mm away: is the keyboard where it was guessed?")
+    raise ConfigError(
+        f"{note_name(note)} kept sounding {12 * step * 1e3:.0f} mm away: is the keyboard where it was guessed?"
+    )
 
 
 @dataclass(frozen=True)
@@ -221,8 +223,9 @@ class ProbeCalibration:
     lateral_offset: float = 0.0
 
 
-def calibrate_probe(finger: "Finger | int | str" = "ff", note: int = 60, hand: str = "builtin",
-                    keyboard: str = "full") -> ProbeCalibration:
+def calibrate_probe(
+    finger: "Finger | int | str" = "ff", note: int = 60, hand: str = "builtin", keyboard: str = "full"
+) -> ProbeCalibration:
     """Measure a :class:`ProbeCalibration` by locating ``note`` on a keyboard at its nominal pose."""
     scene = build_scene(keyboard=keyboard, hand=hand, sleep=False)
     prober = Prober(scene, parse_finger(finger))
@@ -299,7 +302,9 @@ def check_keys(keyboard: Keyboard, notes: list[int]) -> list[int]:
     return distinct
 
 
-def localize(scene: Scene, notes: list[int], finger: Finger, cal: ProbeCalibration) -> tuple[PlanarPose, PlanarPose, list[LocatedKey], int, float]:
+def localize(
+    scene: Scene, notes: list[int], finger: Finger, cal: ProbeCalibration
+) -> tuple[PlanarPose, PlanarPose, list[LocatedKey], int, float]:
     """Locate ``notes`` on the scene's keyboard starting from its nominal pose as a guess;
     return the two-key and the N-key poses of the keyboard frame.
 
@@ -314,7 +319,9 @@ def localize(scene: Scene, notes: list[int], finger: Finger, cal: ProbeCalibrati
     todo = list(notes)
     located: list[LocatedKey] = []
     while todo:
-        anchor = [start_x] if not located else [float(guess.to_world(np.array(kb.key(k.note).site[:2]))[0]) for k in located]
+        anchor = (
+            [start_x] if not located else [float(guess.to_world(np.array(kb.key(k.note).site[:2]))[0]) for k in located]
+        )
         todo.sort(key=lambda n: min(abs(float(guess.to_world(np.array(kb.key(n).site[:2]))[0]) - a) for a in anchor))
         located.append(locate_key(prober, todo.pop(0), guess))
         guess = _refine(guess, located, kb, cal)
@@ -325,14 +332,22 @@ def localize(scene: Scene, notes: list[int], finger: Finger, cal: ProbeCalibrati
     axis = (last - first) / np.linalg.norm(last - first)
     toward = np.array([-axis[1], axis[0]])
     sites = [_site(c, k.edge, toward, cal.edge_offset) for c, k in ((first, located[0]), (last, located[-1]))]
-    two = two_key_origin(sites[0], sites[1], np.array(kb.key(located[0].note).site[:2]),
-                         np.array(kb.key(located[-1].note).site[:2]))
+    two = two_key_origin(
+        sites[0], sites[1], np.array(kb.key(located[0].note).site[:2]), np.array(kb.key(located[-1].note).site[:2])
+    )
     return two, n_key, located, prober.presses, float(prober.sim.data.time)
 
 
-def localize_hidden_keyboard(seed: int = 0, notes: list[int] | None = None, finger: "Finger | int | str" = "ff",
-                             max_offset: float = 0.05, max_yaw: float = math.radians(10), keyboard: str = "full",
-                             hand: str = "builtin", calibration: ProbeCalibration | None = None) -> LocalizationResult:
+def localize_hidden_keyboard(
+    seed: int = 0,
+    notes: list[int] | None = None,
+    finger: "Finger | int | str" = "ff",
+    max_offset: float = 0.05,
+    max_yaw: float = math.radians(10),
+    keyboard: str = "full",
+    hand: str = "builtin",
+    calibration: ProbeCalibration | None = None,
+) -> LocalizationResult:
     """Hide the keyboard at a seeded random pose, find it by pressing keys, and compare."""
     if max_offset < 0 or max_yaw < 0:
         raise ConfigError("max_offset and max_yaw must not be negative")
@@ -351,8 +366,12 @@ def localize_hidden_keyboard(seed: int = 0, notes: list[int] | None = None, fing
     two, n_key, located, presses, t = localize(scene, notes, finger, calibration)
     width = scene.keyboard.width
     return LocalizationResult(
-        true_pose=hidden, two_key=_front_center(two, width), n_key=_front_center(n_key, width),
-        located=tuple(located), presses=presses, sim_time=t,
+        true_pose=hidden,
+        two_key=_front_center(two, width),
+        n_key=_front_center(n_key, width),
+        located=tuple(located),
+        presses=presses,
+        sim_time=t,
     )
 
 
@@ -376,4 +395,3 @@ def summarize(results: list[LocalizationResult]) -> dict[str, ErrorSummary]:
         yaw = np.array([r.yaw_error(getattr(r, name)) for r in results])
         out[name] = ErrorSummary(float(pos.mean()), float(pos.max()), float(yaw.mean()), float(yaw.max()))
     return out
-

@@ -14,14 +14,20 @@ import wave
 from pathlib import Path
 from typing import Callable, Sequence
 
+import mujoco
 import numpy as np
+import pretty_midi
 
 from pianohand.errors import ConfigError, ModelNotFoundError
 from pianohand.fileio import atomic_open
 
 SAMPLE_RATE = 44_100
-SOUNDFONTS = ("/usr/share/sounds/sf2/FluidR3_GM.sf2", "/usr/share/sounds/sf2/default-GM.sf2",
-              "/usr/share/soundfonts/FluidR3_GM.sf2", "/usr/share/soundfonts/default.sf2")
+SOUNDFONTS = (
+    "/usr/share/sounds/sf2/FluidR3_GM.sf2",
+    "/usr/share/sounds/sf2/default-GM.sf2",
+    "/usr/share/soundfonts/FluidR3_GM.sf2",
+    "/usr/share/soundfonts/default.sf2",
+)
 
 
 def find_soundfont() -> str | None:
@@ -49,13 +55,17 @@ def synthesize(notes: Sequence[tuple[float, float, int, int]], duration: float, 
             if f0 * h > rate / 2:
                 break
             # Higher partials decay faster and are stronger in loud notes.
-            tone += (0.6 ** (h - 1)) * (0.4 + 0.6 * vel / 127.0) ** (h - 1) * np.sin(2 * np.pi * f0 * h * t) \
+            tone += (
+                (0.6 ** (h - 1))
+                * (0.4 + 0.6 * vel / 127.0) ** (h - 1)
+                * np.sin(2 * np.pi * f0 * h * t)
                 * np.exp(-t * (1.2 + 0.8 * h) * (1.0 + pitch / 88.0))
+            )
         env = np.minimum(1.0, t / 0.004)  # 4 ms attack
         held = t <= (off - on)
         env = env * np.where(held, 1.0, np.exp(-(t - (off - on)) / 0.08))  # damper after the note-off
         start = int(on * rate)
-        out[start:start + length] += amp * tone * env
+        out[start : start + length] += amp * tone * env
     return _normalized(out)
 
 
@@ -84,8 +94,7 @@ def render_audio(recording, path: str | Path, soundfont: str | None = None, rate
     sf2 = soundfont or find_soundfont()
     if sf2 is not None:
         try:
-            import fluidsynth  # noqa: F401  (pyfluidsynth: pretty_midi's synthesizer)
-            import pretty_midi
+            import fluidsynth  # noqa: F401, PLC0415  (optional: pyfluidsynth, pretty_midi's synthesizer)
 
             pm = pretty_midi.PrettyMIDI()
             inst = pretty_midi.Instrument(program=0)
@@ -99,13 +108,18 @@ def render_audio(recording, path: str | Path, soundfont: str | None = None, rate
     return "built-in synthesizer"
 
 
-def render_video(scene, qpos: np.ndarray, fps: float, path: str | Path, width: int = 640, height: int = 480,
-                 progress: Callable[[], None] | None = None) -> None:
+def render_video(
+    scene,
+    qpos: np.ndarray,
+    fps: float,
+    path: str | Path,
+    width: int = 640,
+    height: int = 480,
+    progress: Callable[[], None] | None = None,
+) -> None:
     """Encode an MP4 of the scene at each row of ``qpos`` (the recording's frames)."""
-    import mujoco
-
     try:
-        import imageio.v2 as imageio
+        import imageio.v2 as imageio  # noqa: PLC0415  (optional: pianohand[video])
     except ImportError:
         raise ModelNotFoundError("video needs imageio and imageio-ffmpeg: pip install 'pianohand[video]'") from None
     if qpos.ndim != 2 or qpos.shape[0] == 0:
@@ -115,8 +129,9 @@ def render_video(scene, qpos: np.ndarray, fps: float, path: str | Path, width: i
     try:
         renderer = mujoco.Renderer(model, height=height, width=width)
     except Exception as exc:  # no OpenGL context
-        raise ModelNotFoundError(f"cannot render ({str(exc).splitlines()[0][:80]}): set MUJOCO_GL=egl on a "
-                                 "machine without a display") from None
+        raise ModelNotFoundError(
+            f"cannot render ({str(exc).splitlines()[0][:80]}): set MUJOCO_GL=egl on a machine without a display"
+        ) from None
     cam = mujoco.MjvCamera()  # from the front right, looking down at the fingers (follows the mount)
     cam.lookat[:] = [0.0, 0.06, 0.03]
     cam.distance, cam.azimuth, cam.elevation = 0.45, 150.0, -35.0

@@ -16,8 +16,9 @@ import mujoco
 import numpy as np
 
 from pianohand.errors import ConfigError
-from pianohand.hand import Mount, load_hand
 from pianohand.hand.fingers import FINGERS, Finger, parse_finger
+from pianohand.hand.models import load_hand
+from pianohand.hand.mount import Mount
 from pianohand.hand.postures import hand_posture
 from pianohand.hand.shadow import prefix_for
 from pianohand.hand.table import FingerParts, finger_table
@@ -111,8 +112,14 @@ class MountedHand:
 class Scene:
     """A compiled model of keyboard + hand(s); every later stage takes this object."""
 
-    def __init__(self, model: mujoco.MjModel, keyboard: Keyboard, keyboard_pose: KeyboardPose,
-                 hands: tuple[MountedHand, ...], sensing: VelocitySensing):
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        keyboard: Keyboard,
+        keyboard_pose: KeyboardPose,
+        hands: tuple[MountedHand, ...],
+        sensing: VelocitySensing,
+    ):
         self.model = model
         self.keyboard = keyboard
         self.keyboard_pose = keyboard_pose
@@ -240,10 +247,7 @@ class Scene:
     def describe(self) -> dict[str, object]:
         """Plain facts about the scene, for ``pianohand info``."""
         kb = self.keyboard
-        hand_dofs = sum(
-            1 for n in self.joint_names for h in self.hands
-            if n.startswith(h.prefix) and "mount_" not in n
-        )
+        hand_dofs = sum(1 for n in self.joint_names for h in self.hands if n.startswith(h.prefix) and "mount_" not in n)
         mount_dofs = sum(len(h.mount.axes) for h in self.hands)
         return {
             "keyboard": kb.describe(),
@@ -313,7 +317,13 @@ def build_scene(
         spec.option.sleep_tolerance = SLEEP_TOLERANCE
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
-    spec.worldbody.add_light(name="top", pos=[0.0, -0.3, 1.5], dir=[0.0, 0.2, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=False)
+    spec.worldbody.add_light(
+        name="top",
+        pos=[0.0, -0.3, 1.5],
+        dir=[0.0, 0.2, -1.0],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        castshadow=False,
+    )
 
     add_keyboard(spec, kb, pos=tuple(pose.frame_origin(kb)), yaw=pose.yaw)
 
@@ -321,15 +331,25 @@ def build_scene(
     with _quiet_attach():
         model = spec.compile()
     mounted = MountedHand(
-        side=side, prefix=prefix, model=str(hand).lower(), mount=mount,
-        home=tuple(float(v) for v in mount_home), fingers=finger_table(prefix),
+        side=side,
+        prefix=prefix,
+        model=str(hand).lower(),
+        mount=mount,
+        home=tuple(float(v) for v in mount_home),
+        fingers=finger_table(prefix),
         menagerie_root=menagerie_root,
     )
     return Scene(model, kb, pose, (mounted,), sensing)
 
 
-def _add_mounted_hand(spec: mujoco.MjSpec, hand: str, side: str, mount: Mount,
-                      mount_home: tuple[float, float, float], menagerie_root: str | None) -> None:
+def _add_mounted_hand(
+    spec: mujoco.MjSpec,
+    hand: str,
+    side: str,
+    mount: Mount,
+    mount_home: tuple[float, float, float],
+    menagerie_root: str | None,
+) -> None:
     prefix = prefix_for(side)
     hand_spec = load_hand(hand, side, menagerie_root)
     for body in hand_spec.bodies:

@@ -34,10 +34,19 @@ class PressResult:
     press_start: float  # simulation time the ramp began
 
 
-def press_reference(scene: Scene, finger: "Finger | int | str", note: int, ramp: float,
-                    hold: float = 0.2, amount: tuple[float, ...] | None = None,
-                    approach: float = 0.4, release: float = 0.3, control_dt: float = 0.002,
-                    data=None, lateral: float | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+def press_reference(
+    scene: Scene,
+    finger: "Finger | int | str",
+    note: int,
+    ramp: float,
+    hold: float = 0.2,
+    amount: tuple[float, ...] | None = None,
+    approach: float = 0.4,
+    release: float = 0.3,
+    control_dt: float = 0.002,
+    data=None,
+    lateral: float | None = None,
+) -> tuple[np.ndarray, np.ndarray, float]:
     """Reference (times, ctrl) that brings ``finger`` over ``note`` and presses it; the
     fingertip waits ``lateral`` (m) to the right of the key's centre line (default: 0, and
     ``THUMB_LATERAL`` for the thumb, whose tip swings sideways as it presses).
@@ -54,8 +63,12 @@ def press_reference(scene: Scene, finger: "Finger | int | str", note: int, ramp:
     c, s = np.cos(scene.keyboard_pose.yaw), np.sin(scene.keyboard_pose.yaw)
     if lateral is None:
         lateral = THUMB_LATERAL if f.is_thumb else 0.0
-    target = (site + np.array([-s, c, 0.0]) * (0.03 if key.black else HOVER_DEPTH)
-              + np.array([c, s, 0.0]) * lateral + np.array([0.0, 0.0, HOVER_HEIGHT]))
+    target = (
+        site
+        + np.array([-s, c, 0.0]) * (0.03 if key.black else HOVER_DEPTH)
+        + np.array([c, s, 0.0]) * lateral
+        + np.array([0.0, 0.0, HOVER_HEIGHT])
+    )
     tip = scene.fingertip(d, f)
     mount_adr = [scene.qpos_adr(j) for j in hand.mount_joints[:3]]
     offset = target - tip + d.qpos[mount_adr]

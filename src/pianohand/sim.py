@@ -14,6 +14,7 @@ Both return a :class:`Recording`.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -96,8 +97,13 @@ class Recording:
 class Simulator:
     """Steps a :class:`Scene` and turns key motion into MIDI events."""
 
-    def __init__(self, scene: Scene, data: mujoco.MjData | None = None,
-                 control_rate: float = DEFAULT_CONTROL_RATE, chunk_seconds: float = 1.0):
+    def __init__(
+        self,
+        scene: Scene,
+        data: mujoco.MjData | None = None,
+        control_rate: float = DEFAULT_CONTROL_RATE,
+        chunk_seconds: float = 1.0,
+    ):
         if control_rate <= 0:
             raise ConfigError(f"control rate must be positive, got {control_rate}")
         self.scene = scene
@@ -122,15 +128,29 @@ class Simulator:
 
     def _recording(self, events, times, angles, start: float) -> Recording:
         return Recording(
-            events=events, notes=tuple(self.scene.keyboard.notes),
-            times=np.asarray(times), key_angles=np.asarray(angles, dtype=np.float32),
-            duration=float(self.data.time), timestep=self.scene.timestep,
+            events=events,
+            notes=tuple(self.scene.keyboard.notes),
+            times=np.asarray(times),
+            key_angles=np.asarray(angles, dtype=np.float32),
+            duration=float(self.data.time),
+            timestep=self.scene.timestep,
             info={"start": start},
         )
 
-    def step_controls(self, times: np.ndarray, ctrl: np.ndarray, t0: float, nstep: int) -> np.ndarray:
+    def feed_forward(self, times: np.ndarray, ctrl: np.ndarray) -> np.ndarray | None:
+        """The reference velocities of the velocity-fed axes at ``times`` (T, pairs), for
+        :meth:`step_controls`; None when there are none to feed."""
+        if not self._vel_pairs.size or times.size < 2:
+            return None
+        return np.gradient(ctrl[:, self._vel_pairs[:, 1]], times, axis=0)
+
+    def step_controls(
+        self, times: np.ndarray, ctrl: np.ndarray, t0: float, nstep: int, velocities: np.ndarray | None = None
+    ) -> np.ndarray:
         """Per-physics-step controls (nstep, nu) from a reference: linear interpolation of
-        positions, clipping to control ranges, and reference velocities for feed-forward."""
+        positions, clipping to control ranges, and reference velocities for feed-forward
+        (``velocities``: :meth:`feed_forward` of the reference, computed once for a whole
+        rollout; made here when not given)."""
         m = self.model
         dt = self.scene.timestep
         ts = t0 + dt * np.arange(nstep)
@@ -143,9 +163,11 @@ class Simulator:
             w = np.clip((ts - times[idx]) / (times[idx + 1] - times[idx]), 0.0, 1.0)
             out = ctrl[idx] + w[:, None] * (ctrl[idx + 1] - ctrl[idx])
         if self._vel_pairs.size:
-            if times.size > 1:
-                vel = np.gradient(ctrl[:, self._vel_pairs[:, 1]], times, axis=0)
-                out[:, self._vel_pairs[:, 0]] = vel[idx] + w[:, None] * (vel[np.minimum(idx + 1, times.size - 1)] - vel[idx])
+            vel = velocities if velocities is not None else self.feed_forward(times, ctrl)
+            if vel is not None:
+                out[:, self._vel_pairs[:, 0]] = vel[idx] + w[:, None] * (
+                    vel[np.minimum(idx + 1, times.size - 1)] - vel[idx]
+                )
             else:
                 out[:, self._vel_pairs[:, 0]] = 0.0
         limited = m.actuator_ctrllimited.astype(bool)
@@ -154,8 +176,9 @@ class Simulator:
         return out
 
     # ------------------------------------------------------------- driving
-    def track(self, times: np.ndarray, ctrl: np.ndarray, duration: float | None = None,
-              frame_rate: float | None = None) -> Recording:
+    def track(
+        self, times: np.ndarray, ctrl: np.ndarray, duration: float | None = None, frame_rate: float | None = None
+    ) -> Recording:
         """Follow ``ctrl`` (T, nu), sampled at ``times`` (T,) relative to now, for ``duration``
         seconds (default: to the last sample plus nothing). Controls hold their last value.
         With ``frame_rate``, the recording's ``info['qpos']`` holds the joint positions at
@@ -164,7 +187,9 @@ class Simulator:
         ctrl = np.asarray(ctrl, dtype=float)
         m, d = self.model, self.data
         if ctrl.ndim != 2 or ctrl.shape[1] != m.nu or ctrl.shape[0] != times.size or times.size == 0:
-            raise ConfigError(f"reference must be (T, {m.nu}) controls with T times, got {ctrl.shape} and {times.shape}")
+            raise ConfigError(
+                f"reference must be (T, {m.nu}) controls with T times, got {ctrl.shape} and {times.shape}"
+            )
         if not np.all(np.isfinite(ctrl)) or not np.all(np.isfinite(times)):
             raise ConfigError("reference contains NaN or infinite values")
         if times.size > 1 and np.any(np.diff(times) <= 0):
@@ -181,17 +206,20 @@ class Simulator:
         frame_every = max(1, int(round(1.0 / (frame_rate * self.scene.timestep)))) if frame_rate else 0
         state0 = np.empty((1, self._nstate))
         adr = self.scene.key_qpos_adr + self._qpos0
+        velocities = self.feed_forward(abs_times, ctrl)  # once: per chunk it would cost the whole reference
         done = 0
         while done < nsteps:
             n = min(self.chunk_steps, nsteps - done)
-            controls = self.step_controls(abs_times, ctrl, float(d.time), n)
+            controls = self.step_controls(abs_times, ctrl, float(d.time), n, velocities)
             mujoco.mj_getState(m, d, state0[0], _STATE)
             states, _ = rollout.rollout(m, d, state0, controls[None], nstep=n)
             states = states[0]
             t = states[:, 0]
             expected = start + self.scene.timestep * (done + 1 + np.arange(n))
             if not np.allclose(t, expected, atol=self.scene.timestep * 0.25) or not np.all(np.isfinite(states)):
-                bad = np.flatnonzero(~np.isclose(t, expected, atol=self.scene.timestep * 0.25) | ~np.all(np.isfinite(states), axis=1))
+                bad = np.flatnonzero(
+                    ~np.isclose(t, expected, atol=self.scene.timestep * 0.25) | ~np.all(np.isfinite(states), axis=1)
+                )
                 when = expected[bad[0]] if bad.size else expected[-1]
                 raise SimulationError(
                     f"physics became unstable at t={when:.4f} s: lower the timestep or soften the controls"
@@ -205,7 +233,7 @@ class Simulator:
             keep_q.append(angles[::sample_every])
             if frame_every:
                 steps = done + 1 + np.arange(n)
-                frames.append(states[steps % frame_every == 0, self._qpos0:self._qpos0 + m.nq])
+                frames.append(states[steps % frame_every == 0, self._qpos0 : self._qpos0 + m.nq])
             done += n
         mujoco.mj_forward(m, d)
         times_out = np.concatenate(keep_t) if keep_t else np.zeros(0)
@@ -272,8 +300,6 @@ def simulate(plan, scene: Scene, frame_rate: float | None = None) -> Recording:
     the recording holds every event the keyboard emitted, notes still sounding at the end
     closed there. ``info['wall']`` is the wall time it took; with ``frame_rate``,
     ``info['qpos']`` the joint positions at that rate (for video)."""
-    import time
-
     sim = Simulator(scene, initial_data(plan, scene))
     t0 = time.perf_counter()
     rec = sim.track(plan.times, plan.ctrl, duration=float(plan.times[-1]), frame_rate=frame_rate)

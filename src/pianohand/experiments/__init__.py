@@ -9,9 +9,18 @@ from pianohand.errors import ConfigError
 from pianohand.experiments import localize, note_values, piece, reach, timing, trill, velocity
 from pianohand.experiments.base import Experiment, Settings, run
 
-EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
-    velocity.EXPERIMENT, timing.EXPERIMENT, note_values.EXPERIMENT, trill.EXPERIMENT, piece.EXPERIMENT,
-    localize.EXPERIMENT, reach.EXPERIMENT)}
+EXPERIMENTS: dict[str, Experiment] = {
+    e.name: e
+    for e in (
+        velocity.EXPERIMENT,
+        timing.EXPERIMENT,
+        note_values.EXPERIMENT,
+        trill.EXPERIMENT,
+        piece.EXPERIMENT,
+        localize.EXPERIMENT,
+        reach.EXPERIMENT,
+    )
+}
 
 
 def experiment(name: str) -> Experiment:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import platform
 import time
 from dataclasses import dataclass, field
@@ -17,10 +18,15 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 import numpy as np
+from matplotlib.figure import Figure
 
-from pianohand import __version__
 from pianohand.errors import ConfigError
+from pianohand.evaluation import evaluate
 from pianohand.fileio import atomic_open
+from pianohand.plan import Planner
+from pianohand.scene import KeyboardPose, build_scene
+from pianohand.sim import simulate
+from pianohand.version import __version__
 
 Progress = Callable[[int], None]  # advance a progress bar by n steps
 
@@ -66,15 +72,17 @@ class Experiment:
     thesis: dict = field(default_factory=dict)
 
 
-def placement(seed: int, rep: int):
+def placement(seed: int, rep: int) -> KeyboardPose:
     """A seeded random keyboard pose for repetition ``rep`` (repetition 0: nominal)."""
-    from pianohand.scene import KeyboardPose
-
     if rep == 0:
         return KeyboardPose()
     rng = np.random.default_rng([seed, rep])
-    return KeyboardPose(float(rng.uniform(-PLACEMENT_X, PLACEMENT_X)), float(rng.uniform(-PLACEMENT_Y, PLACEMENT_Y)),
-                        0.0, float(rng.uniform(-PLACEMENT_YAW, PLACEMENT_YAW)))
+    return KeyboardPose(
+        float(rng.uniform(-PLACEMENT_X, PLACEMENT_X)),
+        float(rng.uniform(-PLACEMENT_Y, PLACEMENT_Y)),
+        0.0,
+        float(rng.uniform(-PLACEMENT_YAW, PLACEMENT_YAW)),
+    )
 
 
 def read_rows(path: Path) -> list[dict]:
@@ -109,8 +117,6 @@ def _cell(v):
 
 
 def machine() -> str:
-    import os
-
     return f"{platform.system()} {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
@@ -127,27 +133,35 @@ def run(exp: Experiment, settings: Settings, progress: Progress = lambda n: None
     write_rows(csv_path, exp.columns, rows)
     back = read_rows(csv_path)
     summary = {
-        "experiment": exp.name, "title": exp.title,
+        "experiment": exp.name,
+        "title": exp.title,
         "command": f"pianohand experiment {exp.name} --seed {settings.seed}"
-                   + (f" --reps {settings.reps}" if settings.reps else "") + (" --quick" if settings.quick else ""),
-        "seed": settings.seed, "quick": settings.quick, "rows": len(back), "wall_seconds": round(wall, 2),
-        "pianohand": __version__, "machine": machine(), "date": time.strftime("%Y-%m-%d"),
-        "thesis": exp.thesis, "results": exp.summarize(back, settings),
+        + (f" --reps {settings.reps}" if settings.reps else "")
+        + (" --quick" if settings.quick else ""),
+        "seed": settings.seed,
+        "quick": settings.quick,
+        "rows": len(back),
+        "wall_seconds": round(wall, 2),
+        "pianohand": __version__,
+        "machine": machine(),
+        "date": time.strftime("%Y-%m-%d"),
+        "thesis": exp.thesis,
+        "results": exp.summarize(back, settings),
         "files": {"csv": csv_path.name, "png": png_path.name},
     }
     with atomic_open(json_path, "w") as fh:
-        json.dump(_finite(summary), fh, indent=2)
+        json.dump(finite(summary), fh, indent=2)
         fh.write("\n")
     exp.plot(back, summary, png_path)
     return summary
 
 
-def _finite(x):
+def finite(x):
     """JSON without NaN/inf (as null)."""
     if isinstance(x, dict):
-        return {k: _finite(v) for k, v in x.items()}
+        return {k: finite(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_finite(v) for v in x]
+        return [finite(v) for v in x]
     if isinstance(x, (float, np.floating)):
         return float(x) if math.isfinite(x) else None
     if isinstance(x, np.integer):
@@ -155,29 +169,24 @@ def _finite(x):
     return x
 
 
-def figure(rows: int = 1, cols: int = 1, size: tuple[float, float] = (8, 4)):
-    """A matplotlib figure on the Agg backend."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(rows, cols, figsize=size, squeeze=False)
+def figure(rows: int = 1, cols: int = 1, size: tuple[float, float] = (8, 4)) -> tuple[Figure, np.ndarray]:
+    """A matplotlib figure (no pyplot: nothing global) and its axes (rows, cols)."""
+    fig = Figure(figsize=size)
+    return fig, fig.subplots(rows, cols, squeeze=False)
 
 
-def save(fig, path: Path) -> None:
-    import matplotlib.pyplot as plt
-
+def save(fig: Figure, path: Path) -> None:
     fig.tight_layout()
     with atomic_open(path, "wb") as fh:
         fig.savefig(fh, format="png", dpi=100)
-    plt.close(fig)
 
 
 def boxplot(ax, data: list, labels: list[str], positions=None, widths=0.5) -> None:
     """Box plots in the thesis' style: median line, quartile box, 1.5 IQR whiskers, mean triangle."""
     data = [d if len(d) else [np.nan] for d in data]
-    ax.boxplot(data, positions=positions, widths=widths, showmeans=True, tick_labels=labels if positions is None else None)
+    ax.boxplot(
+        data, positions=positions, widths=widths, showmeans=True, tick_labels=labels if positions is None else None
+    )
 
 
 def error_boxplot(ax, data: list, labels: list[str], ylabel: str, title: str) -> None:
@@ -193,13 +202,18 @@ def stats(values) -> dict:
     a = np.asarray([v for v in values if isinstance(v, (int, float)) and math.isfinite(v)], dtype=float)
     if not a.size:
         return {"n": 0}
-    return {"n": int(a.size), "mean": float(a.mean()), "median": float(np.median(a)), "p95": float(np.percentile(a, 95)),
-            "min": float(a.min()), "max": float(a.max())}
+    return {
+        "n": int(a.size),
+        "mean": float(a.mean()),
+        "median": float(np.median(a)),
+        "p95": float(np.percentile(a, 95)),
+        "min": float(a.min()),
+        "max": float(a.max()),
+    }
 
 
 def select(rows: list[dict], **match) -> list[dict]:
     return [r for r in rows if all(r.get(k) == v for k, v in match.items())]
-
 
 
 class Stage:
@@ -210,19 +224,13 @@ class Stage:
         self.keyboard = keyboard
         self._planners: dict = {}
 
-    def planner(self, rep: int):
-        from pianohand.plan import Planner
-        from pianohand.scene import build_scene
-
+    def planner(self, rep: int) -> Planner:
         if rep not in self._planners:
             self._planners[rep] = Planner(build_scene(keyboard=self.keyboard, keyboard_pose=placement(self.seed, rep)))
         return self._planners[rep]
 
     def perform(self, score, rep: int, **plan_options):
         """Plan and simulate ``score`` at repetition ``rep``'s placement: (plan, recording, report)."""
-        from pianohand.evaluate import evaluate
-        from pianohand.sim import simulate
-
         planner = self.planner(rep)
         plan = planner.plan(score, **plan_options)
         rec = simulate(plan, planner.scene)

@@ -11,8 +11,17 @@ from __future__ import annotations
 
 import math
 
-from pianohand.experiments.base import (Experiment, Settings, Stage, error_boxplot, figure, onsets_of, save, select,
-                                        stats)
+from pianohand.experiments.base import (
+    Experiment,
+    Settings,
+    Stage,
+    error_boxplot,
+    figure,
+    onsets_of,
+    save,
+    select,
+    stats,
+)
 from pianohand.score.score import Note, Score
 
 GROUP = ((62, 2, 1.0, "quarter"), (64, 3, 2.0, "half"), (65, 4, 4.0, "whole"))  # pitch, finger, beats, value
@@ -43,11 +52,19 @@ def _rows(settings: Settings, progress):
             for j, (pitch, finger, beats, name) in enumerate(GROUP):
                 played = t[k + j + 1] - t[k + j]
                 expected = beats * quarter
-                yield {"iteration": it, "group": g, "value": name, "pitch": pitch, "finger": finger,
-                       "written_s": beats * 60.0 / BPM * plan.tempo_factor, "played_s": played,
-                       "expected_s": expected, "error_s": played - expected,
-                       "relative_error": (played - expected) / expected if expected > 0 else math.nan,
-                       "f1": report.note_f1_50ms.f1}
+                yield {
+                    "iteration": it,
+                    "group": g,
+                    "value": name,
+                    "pitch": pitch,
+                    "finger": finger,
+                    "written_s": beats * 60.0 / BPM * plan.tempo_factor,
+                    "played_s": played,
+                    "expected_s": expected,
+                    "error_s": played - expected,
+                    "relative_error": (played - expected) / expected if expected > 0 else math.nan,
+                    "f1": report.note_f1_50ms.f1,
+                }
         progress(1)
 
 
@@ -55,9 +72,11 @@ def _summary(rows: list[dict], settings: Settings) -> dict:
     out = {}
     for name in ("half", "whole"):
         sel = select(rows, value=name)
-        out[name] = {"abs_error_ms": stats([abs(r["error_s"]) * 1e3 for r in sel]),
-                     "mean_abs_error_percent": stats([abs(r["relative_error"]) * 100 for r in sel]).get("mean", math.nan),
-                     "played_s": stats([r["played_s"] for r in sel])}
+        out[name] = {
+            "abs_error_ms": stats([abs(r["error_s"]) * 1e3 for r in sel]),
+            "mean_abs_error_percent": stats([abs(r["relative_error"]) * 100 for r in sel]).get("mean", math.nan),
+            "played_s": stats([r["played_s"] for r in sel]),
+        }
     out["quarter_played_s"] = stats([r["played_s"] for r in select(rows, value="quarter")])
     out["min_f1"] = min(r["f1"] for r in rows)
     out["jnd_percent"] = 5.0
@@ -75,13 +94,35 @@ def _plot(rows: list[dict], summary: dict, path) -> None:
     ax.set_title("one iteration (thesis Fig. 4.10)", fontsize=9)
     ax.legend(fontsize=8)
     ax = axes[0, 1]
-    error_boxplot(ax, [[r["error_s"] for r in select(rows, value=v)] for v in ("half", "whole")], ["half", "whole"],
-                  "played − expected (s)", "error against the played quarter (thesis Fig. 4.11)")
+    error_boxplot(
+        ax,
+        [[r["error_s"] for r in select(rows, value=v)] for v in ("half", "whole")],
+        ["half", "whole"],
+        "played − expected (s)",
+        "error against the played quarter (thesis Fig. 4.11)",
+    )
     save(fig, path)
 
 
 EXPERIMENT = Experiment(
-    "note-values", "Quarter, half and whole notes",
-    ("iteration", "group", "value", "pitch", "finger", "written_s", "played_s", "expected_s", "error_s",
-     "relative_error", "f1"),
-    _rows, _summary, _plot, steps=lambda s: s.count(10), thesis=THESIS)
+    "note-values",
+    "Quarter, half and whole notes",
+    (
+        "iteration",
+        "group",
+        "value",
+        "pitch",
+        "finger",
+        "written_s",
+        "played_s",
+        "expected_s",
+        "error_s",
+        "relative_error",
+        "f1",
+    ),
+    _rows,
+    _summary,
+    _plot,
+    steps=lambda s: s.count(10),
+    thesis=THESIS,
+)

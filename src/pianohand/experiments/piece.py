@@ -26,8 +26,16 @@ SONG = Path(__file__).resolve().parents[3] / "assets" / "songs" / "alle_meine_en
 BPM_STEP = 5.0
 THESIS = {"no_thumb_bpm": 85, "thumb": "about half the no-thumb tempo (the piece takes almost twice as long)"}
 SLOWEST = 30.0  # BPM: a variant that misses notes even this slowly has no tempo with F1 = 1.0
-RUNS = (("thumb", "fastest"), ("thumb", "120"), ("thumb", "unscaled"), ("thumb_extended", "fastest"),
-        ("thumb_extended", "120"), ("thumb_extended", "unscaled"), ("no_thumb", "fastest"), ("no_thumb", "120"))
+RUNS = (
+    ("thumb", "fastest"),
+    ("thumb", "120"),
+    ("thumb", "unscaled"),
+    ("thumb_extended", "fastest"),
+    ("thumb_extended", "120"),
+    ("thumb_extended", "unscaled"),
+    ("no_thumb", "fastest"),
+    ("no_thumb", "120"),
+)
 
 
 def fingered(variant: str, spans) -> Score:
@@ -37,8 +45,9 @@ def fingered(variant: str, spans) -> Score:
         return assign_fingers(song, spans, fingers=(2, 3, 4, 5))
     if variant == "thumb_extended":
         first, *rest = song.notes
-        return song.with_notes([replace(first, finger=1), *assign_fingers(song.with_notes(rest), spans,
-                                                                           fingers=(2, 3, 4, 5)).notes])
+        return song.with_notes(
+            [replace(first, finger=1), *assign_fingers(song.with_notes(rest), spans, fingers=(2, 3, 4, 5)).notes]
+        )
     first, second, *rest = song.notes
     rest = assign_fingers(song.with_notes(rest), spans, fingers=(2, 3, 4, 5)).notes
     return song.with_notes([replace(first, finger=1), replace(second, finger=2, angled=True), *rest])
@@ -71,13 +80,25 @@ def _rows(settings: Settings, progress):
             plan, rec, report = stage.perform(score, 0, tempo=120.0, scaling=run != "unscaled")
         played = rec.notes_played()
         match = {ei: ri for ri, ei, _, _ in report.matches}
-        common = {"variant": variant, "run": run, "played_tempo_bpm": plan.played_tempo, "f1": report.note_f1_50ms.f1,
-                  "piece_s": (max(p[1] for p in played) - min(p[0] for p in played)) if played else math.nan}
+        common = {
+            "variant": variant,
+            "run": run,
+            "played_tempo_bpm": plan.played_tempo,
+            "f1": report.note_f1_50ms.f1,
+            "piece_s": (max(p[1] for p in played) - min(p[0] for p in played)) if played else math.nan,
+        }
         for ei, (on, off, pitch, vel) in enumerate(played):
             pn = plan.notes[match[ei]] if ei in match else None
-            yield {**common, "pitch": pitch, "onset_s": on, "offset_s": off, "velocity": vel,
-                   "finger": pn.note.finger if pn else math.nan, "planned_onset_s": pn.onset if pn else math.nan,
-                   "planned_offset_s": pn.offset if pn else math.nan}
+            yield {
+                **common,
+                "pitch": pitch,
+                "onset_s": on,
+                "offset_s": off,
+                "velocity": vel,
+                "finger": pn.note.finger if pn else math.nan,
+                "planned_onset_s": pn.onset if pn else math.nan,
+                "planned_offset_s": pn.offset if pn else math.nan,
+            }
         progress(1)
 
 
@@ -86,8 +107,12 @@ def _summary(rows: list[dict], settings: Settings) -> dict:
     for variant, run in RUNS:
         sel = select(rows, variant=variant, run=run if run == "fastest" or run == "unscaled" else float(run))
         if sel:
-            out[f"{variant}/{run}"] = {"played_tempo_bpm": sel[0]["played_tempo_bpm"], "f1": sel[0]["f1"],
-                                      "piece_s": sel[0]["piece_s"], "notes_played": len(sel)}
+            out[f"{variant}/{run}"] = {
+                "played_tempo_bpm": sel[0]["played_tempo_bpm"],
+                "f1": sel[0]["f1"],
+                "piece_s": sel[0]["piece_s"],
+                "notes_played": len(sel),
+            }
     a, b = out.get("thumb/fastest"), out.get("no_thumb/fastest")
     if a and b:
         out["thumb_over_no_thumb_tempo"] = a["played_tempo_bpm"] / b["played_tempo_bpm"]
@@ -103,18 +128,44 @@ def _plot(rows: list[dict], summary: dict, path) -> None:
         for r in sel:
             ax.barh(r["pitch"], r["offset_s"] - r["onset_s"], left=r["onset_s"], height=0.8, color="tab:blue")
             if math.isfinite(r["planned_onset_s"]):
-                ax.barh(r["pitch"], r["planned_offset_s"] - r["planned_onset_s"], left=r["planned_onset_s"], height=0.8,
-                        fill=False, edgecolor="k", lw=0.6)
+                ax.barh(
+                    r["pitch"],
+                    r["planned_offset_s"] - r["planned_onset_s"],
+                    left=r["planned_onset_s"],
+                    height=0.8,
+                    fill=False,
+                    edgecolor="k",
+                    lw=0.6,
+                )
         s = summary["results"][key]
-        ax.set_title(f"{variant.replace('_', ' ')}, {run}: {s['played_tempo_bpm']:.0f} BPM, F1 {s['f1']:.3f}", fontsize=9)
+        ax.set_title(
+            f"{variant.replace('_', ' ')}, {run}: {s['played_tempo_bpm']:.0f} BPM, F1 {s['f1']:.3f}", fontsize=9
+        )
         ax.set_ylabel("MIDI note")
     axes[-1, 0].set_xlabel("time (s) — filled: played (note-on to note-off), outline: planned")
     save(fig, path)
 
 
 EXPERIMENT = Experiment(
-    "piece", "Alle meine Entchen with and without the thumb",
-    ("variant", "run", "played_tempo_bpm", "f1", "piece_s", "pitch", "onset_s", "offset_s", "velocity", "finger",
-     "planned_onset_s", "planned_offset_s"),
-    _rows, _summary, _plot, steps=lambda s: sum(1 for _, run in RUNS if not (s.quick and run == "fastest")),
-    thesis=THESIS)
+    "piece",
+    "Alle meine Entchen with and without the thumb",
+    (
+        "variant",
+        "run",
+        "played_tempo_bpm",
+        "f1",
+        "piece_s",
+        "pitch",
+        "onset_s",
+        "offset_s",
+        "velocity",
+        "finger",
+        "planned_onset_s",
+        "planned_offset_s",
+    ),
+    _rows,
+    _summary,
+    _plot,
+    steps=lambda s: sum(1 for _, run in RUNS if not (s.quick and run == "fastest")),
+    thesis=THESIS,
+)

@@ -19,8 +19,10 @@ THESIS = {"median_ioi_s": 0.3, "notes_per_round": 36, "rounds": 5}
 
 
 def score(ioi: float = 0.375) -> Score:
-    notes = [Note(k * ioi, (k + HOLD) * ioi, pitch, 64, finger=finger)
-             for k, (pitch, finger) in ((k, PAIR[k % 2]) for k in range(NOTES))]
+    notes = [
+        Note(k * ioi, (k + HOLD) * ioi, pitch, 64, finger=finger)
+        for k, (pitch, finger) in ((k, PAIR[k % 2]) for k in range(NOTES))
+    ]
     return Score(tuple(notes), name="trill", tempi=(60.0 / (2 * ioi),))  # eighth notes
 
 
@@ -43,9 +45,17 @@ def _rows(settings: Settings, progress):
                 continue
             played = [x for x in rec.notes_played()]
             for k, (on, off, pitch, vel) in enumerate(played):
-                yield {"mode": mode, "round": rnd, "index": k, "pitch": pitch, "onset_s": on,
-                       "ioi_s": on - played[k - 1][0] if k else math.nan, "velocity": vel,
-                       "planned_ioi_s": plan.notes[1].onset - plan.notes[0].onset, "f1": report.note_f1_50ms.f1}
+                yield {
+                    "mode": mode,
+                    "round": rnd,
+                    "index": k,
+                    "pitch": pitch,
+                    "onset_s": on,
+                    "ioi_s": on - played[k - 1][0] if k else math.nan,
+                    "velocity": vel,
+                    "planned_ioi_s": plan.notes[1].onset - plan.notes[0].onset,
+                    "f1": report.note_f1_50ms.f1,
+                }
             progress(1)
 
 
@@ -55,10 +65,16 @@ def _summary(rows: list[dict], settings: Settings) -> dict:
         sel = select(rows, mode=mode if mode == "max" else float(mode))
         played = [r for r in sel if r["index"] >= 0]
         f1 = [r["f1"] for r in played]
-        out[mode] = {"ioi_ms": stats([r["ioi_s"] * 1e3 for r in played]),
-                     "min_f1": min(f1) if f1 else math.nan, "too_fast_rounds": sum(1 for r in sel if r["index"] < 0)}
-    clean = [(v["ioi_ms"]["median"], m) for m, v in out.items() if v["ioi_ms"].get("n") and v["min_f1"] == 1.0
-             and not v["too_fast_rounds"]]
+        out[mode] = {
+            "ioi_ms": stats([r["ioi_s"] * 1e3 for r in played]),
+            "min_f1": min(f1) if f1 else math.nan,
+            "too_fast_rounds": sum(1 for r in sel if r["index"] < 0),
+        }
+    clean = [
+        (v["ioi_ms"]["median"], m)
+        for m, v in out.items()
+        if v["ioi_ms"].get("n") and v["min_f1"] == 1.0 and not v["too_fast_rounds"]
+    ]
     out["fastest_clean_median_ioi_ms"] = min(clean)[0] if clean else math.nan
     return out
 
@@ -75,6 +91,12 @@ def _plot(rows: list[dict], summary: dict, path) -> None:
 
 
 EXPERIMENT = Experiment(
-    "trill", "Trill with fingers 2 and 3",
+    "trill",
+    "Trill with fingers 2 and 3",
     ("mode", "round", "index", "pitch", "onset_s", "ioi_s", "velocity", "planned_ioi_s", "f1", "note"),
-    _rows, _summary, _plot, steps=lambda s: len(modes(s)) * s.count(5), thesis=THESIS)
+    _rows,
+    _summary,
+    _plot,
+    steps=lambda s: len(modes(s)) * s.count(5),
+    thesis=THESIS,
+)

@@ -9,6 +9,9 @@ from __future__ import annotations
 import math
 
 from pianohand.experiments.base import Experiment, Settings, boxplot, figure, save, select, stats
+from pianohand.press.collect import CollectSettings, PressAttempt, Presser, hover_settings
+from pianohand.press.model import PressModel
+from pianohand.scene import build_scene
 
 KEYS = {"th": 60, "ff": 62, "mf": 64, "rf": 65, "lf": 67}
 TARGETS = (1,) + tuple(range(5, 126, 5))
@@ -27,10 +30,6 @@ def _repeats(settings: Settings, finger: str) -> int:
 
 
 def _rows(settings: Settings, progress):
-    from pianohand.press.collect import CollectSettings, PressAttempt, Presser, hover_settings
-    from pianohand.press.model import PressModel
-    from pianohand.scene import build_scene
-
     model = PressModel.default()
     head = model.contents.get("data_header", {})
     presser = Presser(build_scene(keyboard=KEYBOARD), CollectSettings(keyboard=KEYBOARD, **hover_settings(head)))
@@ -42,9 +41,19 @@ def _rows(settings: Settings, progress):
             for rep in range(_repeats(settings, finger)):
                 a = presser.press(PressAttempt(n, finger, key, p.j2, p.j3, p.j4, p.time_from_start))
                 n += 1
-                yield {"finger": finger, "key": key, "target": target, "asked": p.velocity, "in_range": int(lo <= target <= hi),
-                       "range_low": lo, "range_high": hi, "repeat": rep, "played": a.velocity,
-                       "delay_s": a.duration_to_signal, "calibrated_delay_s": p.delay}
+                yield {
+                    "finger": finger,
+                    "key": key,
+                    "target": target,
+                    "asked": p.velocity,
+                    "in_range": int(lo <= target <= hi),
+                    "range_low": lo,
+                    "range_high": hi,
+                    "repeat": rep,
+                    "played": a.velocity,
+                    "delay_s": a.duration_to_signal,
+                    "calibrated_delay_s": p.press_delay,
+                }
             progress(1)
 
 
@@ -53,16 +62,23 @@ def _summary(rows: list[dict], settings: Settings) -> dict:
     for f in KEYS:
         sel = select(rows, finger=f)
         inside = [r for r in sel if r["in_range"]]
-        fingers[f] = {"range": [int(sel[0]["range_low"]), int(sel[0]["range_high"])],
-                      "mae_in_range": stats([abs(r["played"] - r["target"]) for r in inside]).get("mean", math.nan),
-                      "mae_all_targets": stats([abs(r["played"] - r["target"]) for r in sel]).get("mean", math.nan),
-                      "sounded": sum(1 for r in sel if r["played"] > 0) / len(sel)}
+        fingers[f] = {
+            "range": [int(sel[0]["range_low"]), int(sel[0]["range_high"])],
+            "mae_in_range": stats([abs(r["played"] - r["target"]) for r in inside]).get("mean", math.nan),
+            "mae_all_targets": stats([abs(r["played"] - r["target"]) for r in sel]).get("mean", math.nan),
+            "sounded": sum(1 for r in sel if r["played"] > 0) / len(sel),
+        }
     bins = {}
     for a, b in BINS:
         sel = [abs(r["played"] - r["target"]) for r in rows if r["in_range"] and a <= r["target"] <= b]
         bins[f"{a}-{b}"] = stats(sel).get("mean", math.nan)
-    return {"fingers": fingers, "mae_per_bin_in_range": bins,
-            "mae_in_range_all": stats([abs(r["played"] - r["target"]) for r in rows if r["in_range"]]).get("mean", math.nan)}
+    return {
+        "fingers": fingers,
+        "mae_per_bin_in_range": bins,
+        "mae_in_range_all": stats([abs(r["played"] - r["target"]) for r in rows if r["in_range"]]).get(
+            "mean", math.nan
+        ),
+    }
 
 
 def _plot(rows: list[dict], summary: dict, path) -> None:
@@ -83,7 +99,24 @@ def _plot(rows: list[dict], summary: dict, path) -> None:
 
 
 EXPERIMENT = Experiment(
-    "velocity", "Velocity precision",
-    ("finger", "key", "target", "asked", "in_range", "range_low", "range_high", "repeat", "played", "delay_s",
-     "calibrated_delay_s"),
-    _rows, _summary, _plot, steps=lambda s: len(KEYS) * len(targets(s)), thesis=THESIS)
+    "velocity",
+    "Velocity precision",
+    (
+        "finger",
+        "key",
+        "target",
+        "asked",
+        "in_range",
+        "range_low",
+        "range_high",
+        "repeat",
+        "played",
+        "delay_s",
+        "calibrated_delay_s",
+    ),
+    _rows,
+    _summary,
+    _plot,
+    steps=lambda s: len(KEYS) * len(targets(s)),
+    thesis=THESIS,
+)

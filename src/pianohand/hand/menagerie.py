@@ -34,7 +34,7 @@ def find_menagerie_xml(side: str = "right", root: str | os.PathLike | None = Non
             raise ModelNotFoundError(f"Menagerie Shadow Hand not found at {path}: {_HOWTO}")
         return path
     try:
-        import mujoco_menagerie  # type: ignore[import-not-found]
+        import mujoco_menagerie  # type: ignore[import-not-found]  # noqa: PLC0415  (optional: pianohand[menagerie])
     except ImportError:
         raise ModelNotFoundError(f"the Menagerie Shadow Hand is not available: {_HOWTO}") from None
     try:

@@ -41,9 +41,15 @@ class MountAxis:
 
 
 DEFAULT_AXES: tuple[MountAxis, ...] = (
-    MountAxis("x", "slide", (1.0, 0.0, 0.0), (-0.75, 0.75), 1.5, 15.0, kp=20000.0, kv=500.0, force=600.0, carriage_mass=2.0),
-    MountAxis("y", "slide", (0.0, 1.0, 0.0), (-0.15, 0.15), 1.0, 10.0, kp=20000.0, kv=450.0, force=400.0, carriage_mass=1.0),
-    MountAxis("z", "slide", (0.0, 0.0, 1.0), (-0.10, 0.15), 1.0, 10.0, kp=20000.0, kv=400.0, force=400.0, carriage_mass=1.0),
+    MountAxis(
+        "x", "slide", (1.0, 0.0, 0.0), (-0.75, 0.75), 1.5, 15.0, kp=20000.0, kv=500.0, force=600.0, carriage_mass=2.0
+    ),
+    MountAxis(
+        "y", "slide", (0.0, 1.0, 0.0), (-0.15, 0.15), 1.0, 10.0, kp=20000.0, kv=450.0, force=400.0, carriage_mass=1.0
+    ),
+    MountAxis(
+        "z", "slide", (0.0, 0.0, 1.0), (-0.10, 0.15), 1.0, 10.0, kp=20000.0, kv=400.0, force=400.0, carriage_mass=1.0
+    ),
     MountAxis("yaw", "hinge", (0.0, 0.0, 1.0), (-0.6, 0.6), 3.0, 30.0, kp=300.0, kv=8.0, force=60.0, carriage_mass=0.5),
 )
 
@@ -84,14 +90,22 @@ class Mount:
             body.explicitinertial = True
             joint_type = mujoco.mjtJoint.mjJNT_SLIDE if a.kind == "slide" else mujoco.mjtJoint.mjJNT_HINGE
             body.add_joint(
-                name=self.joint_name(prefix, a), type=joint_type, axis=list(a.axis),
-                range=list(a.range), limited=mujoco.mjtLimited.mjLIMITED_TRUE, armature=0.0,
+                name=self.joint_name(prefix, a),
+                type=joint_type,
+                axis=list(a.axis),
+                range=list(a.range),
+                limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                armature=0.0,
             )
-            pos_act = spec.add_actuator(name=self.actuator_name(prefix, a), target=self.joint_name(prefix, a),
-                                        trntype=mujoco.mjtTrn.mjTRN_JOINT)
+            pos_act = spec.add_actuator(
+                name=self.actuator_name(prefix, a), target=self.joint_name(prefix, a), trntype=mujoco.mjtTrn.mjTRN_JOINT
+            )
             pos_act.set_to_position(kp=a.kp)
-            vel_act = spec.add_actuator(name=self.velocity_actuator_name(prefix, a), target=self.joint_name(prefix, a),
-                                        trntype=mujoco.mjtTrn.mjTRN_JOINT)
+            vel_act = spec.add_actuator(
+                name=self.velocity_actuator_name(prefix, a),
+                target=self.joint_name(prefix, a),
+                trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            )
             vel_act.set_to_velocity(kv=a.kv)
             for act in (pos_act, vel_act):
                 act.forcerange = [-a.force, a.force]

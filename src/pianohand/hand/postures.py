@@ -55,8 +55,9 @@ def finger_posture(finger: "Finger | int | str", name: str) -> dict[str, float]:
     return joints
 
 
-def hand_posture(name: str = "hover", wrist: tuple[float, float] = (0.0, 0.0),
-                 fingers: dict | None = None) -> dict[str, float]:
+def hand_posture(
+    name: str = "hover", wrist: tuple[float, float] = (0.0, 0.0), fingers: dict | None = None
+) -> dict[str, float]:
     """Every hand joint in a named posture; ``wrist`` gives (WRJ2, WRJ1) and ``fingers``
     puts single fingers in other postures, e.g. ``{"mf": "curled"}``."""
     q = {"WRJ2": wrist[0], "WRJ1": wrist[1]}

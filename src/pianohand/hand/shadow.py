@@ -80,7 +80,9 @@ THUMB_TIP = (0.0, 0.0, 0.0255)
 FINGER_TIP_RADIUS = 0.008
 THUMB_TIP_RADIUS = 0.0095
 
-_KNUCKLE_INERTIA = dict(mass=0.008, ipos=(0.0, 0.0, 0.0), iquat=(0.5, 0.5, -0.5, 0.5), diaginertia=(3.2e-07, 2.6e-07, 2.6e-07))
+_KNUCKLE_INERTIA = dict(
+    mass=0.008, ipos=(0.0, 0.0, 0.0), iquat=(0.5, 0.5, -0.5, 0.5), diaginertia=(3.2e-07, 2.6e-07, 2.6e-07)
+)
 _Z90 = (1.0, 0.0, 0.0, 1.0)  # 90 degrees about z (normalised by MuJoCo)
 
 
@@ -88,25 +90,43 @@ def _finger(code: str, parent: str, knuckle_pos: Vec3, j4_axis: Vec3) -> list[Li
     c = code.upper()
     return [
         LinkSpec(
-            f"{code}knuckle", parent, knuckle_pos, **_KNUCKLE_INERTIA,
+            f"{code}knuckle",
+            parent,
+            knuckle_pos,
+            **_KNUCKLE_INERTIA,
             joint=JointSpec(f"{c}J4", j4_axis, (-0.349066, 0.349066)),
             geoms=(GeomSpec("cylinder", (0.009, 0.009), quat=(1.0, 0.0, 1.0, 0.0)),),
         ),
         LinkSpec(
-            f"{code}proximal", f"{code}knuckle", (0.0, 0.0, 0.0), 0.03, (0.0, 0.0, 0.0225),
-            (1e-05, 9.8e-06, 1.8e-06), iquat=_Z90,
+            f"{code}proximal",
+            f"{code}knuckle",
+            (0.0, 0.0, 0.0),
+            0.03,
+            (0.0, 0.0, 0.0225),
+            (1e-05, 9.8e-06, 1.8e-06),
+            iquat=_Z90,
             joint=JointSpec(f"{c}J3", (1.0, 0.0, 0.0), (-0.261799, 1.5708)),
             geoms=(GeomSpec("capsule", (0.009, 0.02), pos=(0.0, 0.0, 0.025)),),
         ),
         LinkSpec(
-            f"{code}middle", f"{code}proximal", (0.0, 0.0, 0.045), 0.017, (0.0, 0.0, 0.0125),
-            (2.7e-06, 2.6e-06, 8.7e-07), iquat=_Z90,
+            f"{code}middle",
+            f"{code}proximal",
+            (0.0, 0.0, 0.045),
+            0.017,
+            (0.0, 0.0, 0.0125),
+            (2.7e-06, 2.6e-06, 8.7e-07),
+            iquat=_Z90,
             joint=JointSpec(f"{c}J2", (1.0, 0.0, 0.0), (0.0, 1.5708)),
             geoms=(GeomSpec("capsule", (0.009, 0.0125), pos=(0.0, 0.0, 0.0125)),),
         ),
         LinkSpec(
-            f"{code}distal", f"{code}middle", (0.0, 0.0, 0.025), 0.013, (0.0, 0.0, 0.0130769),
-            (1.28092e-06, 1.12092e-06, 5.3e-07), iquat=_Z90,
+            f"{code}distal",
+            f"{code}middle",
+            (0.0, 0.0, 0.025),
+            0.013,
+            (0.0, 0.0, 0.0130769),
+            (1.28092e-06, 1.12092e-06, 5.3e-07),
+            iquat=_Z90,
             joint=JointSpec(f"{c}J1", (1.0, 0.0, 0.0), (0.0, 1.5708)),
             geoms=(GeomSpec("capsule", (FINGER_TIP_RADIUS, 0.008), pos=(0.0, 0.0, 0.016)),),
         ),
@@ -116,14 +136,24 @@ def _finger(code: str, parent: str, knuckle_pos: Vec3, j4_axis: Vec3) -> list[Li
 def _links() -> list[LinkSpec]:
     links = [
         LinkSpec(
-            "forearm", None, (0.0, 0.0, 0.0), 3.0, (0.0, 0.0, 0.09), (0.0138, 0.0138, 0.00744),
+            "forearm",
+            None,
+            (0.0, 0.0, 0.0),
+            3.0,
+            (0.0, 0.0, 0.09),
+            (0.0138, 0.0138, 0.00744),
             geoms=(
                 GeomSpec("cylinder", (0.07, 0.0914), pos=(0.0, 0.0, 0.0914)),
                 GeomSpec("box", (0.035, 0.035, 0.035), pos=(0.0, -0.01, 0.181), quat=(0.924909, 0.0, 0.380188, 0.0)),
             ),
         ),
         LinkSpec(
-            "wrist", "forearm", (0.0, -0.01, 0.21301), 0.1, (0.0, 0.0, 0.029), (6.4e-05, 4.38e-05, 3.5e-05),
+            "wrist",
+            "forearm",
+            (0.0, -0.01, 0.21301),
+            0.1,
+            (0.0, 0.0, 0.029),
+            (6.4e-05, 4.38e-05, 3.5e-05),
             iquat=(0.5, 0.5, 0.5, 0.5),
             joint=JointSpec("WRJ2", (0.0, 1.0, 0.0), (-0.523599, 0.174533), WRIST_DAMPING),
             geoms=(
@@ -135,16 +165,28 @@ def _links() -> list[LinkSpec]:
             ),
         ),
         LinkSpec(
-            "palm", "wrist", (0.0, 0.0, 0.034), 0.3, (0.0, 0.0, 0.035), (0.0005287, 0.0003581, 0.000191),
+            "palm",
+            "wrist",
+            (0.0, 0.0, 0.034),
+            0.3,
+            (0.0, 0.0, 0.035),
+            (0.0005287, 0.0003581, 0.000191),
             iquat=_Z90,
             joint=JointSpec("WRJ1", (1.0, 0.0, 0.0), (-0.698132, 0.488692), WRIST_DAMPING),
             geoms=(
                 GeomSpec("box", (0.031, 0.0035, 0.049), pos=(0.011, 0.0085, 0.038)),
                 GeomSpec("box", (0.018, 0.0085, 0.049), pos=(-0.002, -0.0035, 0.038)),
                 GeomSpec("box", (0.013, 0.0085, 0.005), pos=(0.029, -0.0035, 0.082)),
-                GeomSpec("box", (0.013, 0.007, 0.009), pos=(0.0265, -0.001, 0.07), quat=(0.987241, 0.0990545, 0.0124467, 0.124052)),
+                GeomSpec(
+                    "box",
+                    (0.013, 0.007, 0.009),
+                    pos=(0.0265, -0.001, 0.07),
+                    quat=(0.987241, 0.0990545, 0.0124467, 0.124052),
+                ),
                 GeomSpec("box", (0.0105, 0.0135, 0.012), pos=(0.0315, -0.0085, 0.001)),
-                GeomSpec("box", (0.011, 0.0025, 0.015), pos=(0.0125, -0.015, 0.004), quat=(0.971338, 0.0, 0.0, -0.237703)),
+                GeomSpec(
+                    "box", (0.011, 0.0025, 0.015), pos=(0.0125, -0.015, 0.004), quat=(0.971338, 0.0, 0.0, -0.237703)
+                ),
                 GeomSpec("box", (0.009, 0.012, 0.002), pos=(0.011, 0.0, 0.089)),
                 GeomSpec("box", (0.01, 0.012, 0.02), pos=(-0.03, 0.0, 0.009)),
             ),
@@ -155,7 +197,12 @@ def _links() -> list[LinkSpec]:
     links += _finger("rf", "palm", (-0.011, 0.0, 0.095), (0.0, 1.0, 0.0))
     links.append(
         LinkSpec(
-            "lfmetacarpal", "palm", (-0.033, 0.0, 0.02071), 0.03, (0.0, 0.0, 0.04), (1.638e-05, 1.45e-05, 4.272e-06),
+            "lfmetacarpal",
+            "palm",
+            (-0.033, 0.0, 0.02071),
+            0.03,
+            (0.0, 0.0, 0.04),
+            (1.638e-05, 1.45e-05, 4.272e-06),
             iquat=_Z90,
             joint=JointSpec("LFJ5", (0.573576, 0.0, 0.819152), (0.0, 0.785398)),
             geoms=(GeomSpec("box", (0.011, 0.012, 0.025), pos=(0.002, 0.0, 0.033)),),
@@ -164,23 +211,43 @@ def _links() -> list[LinkSpec]:
     links += _finger("lf", "lfmetacarpal", (0.0, 0.0, 0.06579), (0.0, 1.0, 0.0))
     links += [
         LinkSpec(
-            "thbase", "palm", (0.034, -0.00858, 0.029), 0.01, (0.0, 0.0, 0.0), (1.6e-07, 1.6e-07, 1.6e-07),
+            "thbase",
+            "palm",
+            (0.034, -0.00858, 0.029),
+            0.01,
+            (0.0, 0.0, 0.0),
+            (1.6e-07, 1.6e-07, 1.6e-07),
             quat=(0.92388, 0.0, 0.382683, 0.0),
             joint=JointSpec("THJ5", (0.0, 0.0, -1.0), (-1.0472, 1.0472)),
             geoms=(GeomSpec("sphere", (0.013,)),),
         ),
         LinkSpec(
-            "thproximal", "thbase", (0.0, 0.0, 0.0), 0.04, (0.0, 0.0, 0.019), (1.36e-05, 1.36e-05, 3.13e-06),
+            "thproximal",
+            "thbase",
+            (0.0, 0.0, 0.0),
+            0.04,
+            (0.0, 0.0, 0.019),
+            (1.36e-05, 1.36e-05, 3.13e-06),
             joint=JointSpec("THJ4", (1.0, 0.0, 0.0), (0.0, 1.22173)),
             geoms=(GeomSpec("capsule", (0.0105, 0.009), pos=(0.0, 0.0, 0.02)),),
         ),
         LinkSpec(
-            "thhub", "thproximal", (0.0, 0.0, 0.038), 0.005, (0.0, 0.0, 0.0), (1e-06, 1e-06, 3e-07),
+            "thhub",
+            "thproximal",
+            (0.0, 0.0, 0.038),
+            0.005,
+            (0.0, 0.0, 0.0),
+            (1e-06, 1e-06, 3e-07),
             joint=JointSpec("THJ3", (1.0, 0.0, 0.0), (-0.20944, 0.20944)),
             geoms=(GeomSpec("sphere", (0.011,)),),
         ),
         LinkSpec(
-            "thmiddle", "thhub", (0.0, 0.0, 0.0), 0.02, (0.0, 0.0, 0.016), (5.1e-06, 5.1e-06, 1.21e-06),
+            "thmiddle",
+            "thhub",
+            (0.0, 0.0, 0.0),
+            0.02,
+            (0.0, 0.0, 0.016),
+            (5.1e-06, 5.1e-06, 1.21e-06),
             joint=JointSpec("THJ2", (0.0, -1.0, 0.0), (-0.698132, 0.698132)),
             geoms=(
                 GeomSpec("capsule", (0.009, 0.009), pos=(0.0, 0.0, 0.012)),
@@ -188,8 +255,14 @@ def _links() -> list[LinkSpec]:
             ),
         ),
         LinkSpec(
-            "thdistal", "thmiddle", (0.0, 0.0, 0.032), 0.017, (0.0, 0.0, 0.0145588), (2.37794e-06, 2.27794e-06, 1e-06),
-            quat=(1.0, 0.0, 0.0, -1.0), iquat=_Z90,
+            "thdistal",
+            "thmiddle",
+            (0.0, 0.0, 0.032),
+            0.017,
+            (0.0, 0.0, 0.0145588),
+            (2.37794e-06, 2.27794e-06, 1e-06),
+            quat=(1.0, 0.0, 0.0, -1.0),
+            iquat=_Z90,
             joint=JointSpec("THJ1", (1.0, 0.0, 0.0), (-0.261799, 1.5708)),
             geoms=(GeomSpec("capsule", (THUMB_TIP_RADIUS, 0.00675), pos=(0.0, 0.0, 0.01875)),),
         ),
@@ -249,8 +322,7 @@ def prefix_for(side: str) -> str:
     return "rh_" if side == "right" else "lh_"
 
 
-def add_distal_coupling(spec: mujoco.MjSpec, side: str = "right",
-                        stiffness: float = DISTAL_COUPLING_STIFFNESS) -> None:
+def add_distal_coupling(spec: mujoco.MjSpec, side: str = "right", stiffness: float = DISTAL_COUPLING_STIFFNESS) -> None:
     """Add, for each coupled finger, a spring tendon ``<prefix><F>J12`` = J1 − J2 at rest
     length 0, so that J1 = J2 when the finger is free and contact can still bend J1."""
     prefix = prefix_for(side)
@@ -275,25 +347,42 @@ def build_shadow_hand(side: str = "right") -> mujoco.MjSpec:
     bodies: dict[str | None, mujoco.MjsBody] = {None: spec.worldbody}
     for link in LINKS:
         body = bodies[link.parent].add_body(
-            name=prefix + link.name, pos=list(link.pos), quat=list(link.quat),
-            mass=link.mass, ipos=list(link.ipos), iquat=list(link.iquat),
-            inertia=list(link.diaginertia), explicitinertial=True,
+            name=prefix + link.name,
+            pos=list(link.pos),
+            quat=list(link.quat),
+            mass=link.mass,
+            ipos=list(link.ipos),
+            iquat=list(link.iquat),
+            inertia=list(link.diaginertia),
+            explicitinertial=True,
         )
         bodies[link.name] = body
         if link.joint is not None:
             j = link.joint
             body.add_joint(
-                name=prefix + j.name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(j.axis),
-                range=list(j.range), limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-                damping=j.damping, armature=JOINT_ARMATURE, frictionloss=JOINT_FRICTIONLOSS,
+                name=prefix + j.name,
+                type=mujoco.mjtJoint.mjJNT_HINGE,
+                axis=list(j.axis),
+                range=list(j.range),
+                limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                damping=j.damping,
+                armature=JOINT_ARMATURE,
+                frictionloss=JOINT_FRICTIONLOSS,
             )
         for i, g in enumerate(link.geoms):
             size = list(g.size) + [0.0] * (3 - len(g.size))
             body.add_geom(
-                name=f"{prefix}{link.name}_c{i}", type=_GEOM_TYPES[g.type], size=size,
-                pos=list(g.pos), quat=list(g.quat), rgba=list(HAND_RGBA),
-                solimp=list(PLASTIC_SOLIMP) + [0.5, 2.0], solref=list(PLASTIC_SOLREF),
-                contype=collision.HAND_CONTYPE, conaffinity=collision.HAND_CONAFFINITY, density=0.0,
+                name=f"{prefix}{link.name}_c{i}",
+                type=_GEOM_TYPES[g.type],
+                size=size,
+                pos=list(g.pos),
+                quat=list(g.quat),
+                rgba=list(HAND_RGBA),
+                solimp=list(PLASTIC_SOLIMP) + [0.5, 2.0],
+                solref=list(PLASTIC_SOLREF),
+                contype=collision.HAND_CONTYPE,
+                conaffinity=collision.HAND_CONAFFINITY,
+                density=0.0,
             )
     for b1, b2 in CONTACT_EXCLUDES:
         spec.add_exclude(bodyname1=prefix + b1, bodyname2=prefix + b2)
@@ -304,7 +393,8 @@ def build_shadow_hand(side: str = "right") -> mujoco.MjSpec:
     add_distal_coupling(spec, side)
     for a in ACTUATORS:
         act = spec.add_actuator(
-            name=prefix + a.name, target=prefix + a.target,
+            name=prefix + a.name,
+            target=prefix + a.target,
             trntype=mujoco.mjtTrn.mjTRN_TENDON if a.tendon else mujoco.mjtTrn.mjTRN_JOINT,
         )
         act.set_to_position(kp=a.kp)

@@ -27,8 +27,11 @@ def finger_parts(prefix: str, finger: "Finger | int | str") -> FingerParts:
     f = parse_finger(finger)
     if f.is_thumb:
         return FingerParts(
-            finger=f, site=f"{prefix}thtip", distal_body=f"{prefix}thdistal",
-            tip_radius=THUMB_TIP_RADIUS, press_joints=(f"{prefix}THJ4",),
+            finger=f,
+            site=f"{prefix}thtip",
+            distal_body=f"{prefix}thdistal",
+            tip_radius=THUMB_TIP_RADIUS,
+            press_joints=(f"{prefix}THJ4",),
             press_actuators=(f"{prefix}A_THJ4",),
             joints=tuple(f"{prefix}THJ{i}" for i in (5, 4, 3, 2, 1)),
         )
@@ -37,7 +40,9 @@ def finger_parts(prefix: str, finger: "Finger | int | str") -> FingerParts:
     if c == "LF":
         joints = (f"{prefix}LFJ5",) + joints
     return FingerParts(
-        finger=f, site=f"{prefix}{f.code}tip", distal_body=f"{prefix}{f.code}distal",
+        finger=f,
+        site=f"{prefix}{f.code}tip",
+        distal_body=f"{prefix}{f.code}distal",
         tip_radius=FINGER_TIP_RADIUS,
         press_joints=(f"{prefix}{c}J3", f"{prefix}{c}J2", f"{prefix}{c}J1"),
         press_actuators=(f"{prefix}A_{c}J3", f"{prefix}A_{c}J0"),

@@ -1,4 +1,6 @@
-"""The poses presses start from: one per finger and key colour, slid along the keyboard.
+"""Press poses: the hover pose each finger presses a key from, as its press model learned.
+
+One pose per finger and key colour, slid along the keyboard.
 
 Finger *f* presses a key of one colour from its IK hover pose over its reference key of
 that colour (the four fingers' white poses solved together, so they share the hand's
@@ -10,6 +12,8 @@ relative to the key, so a press model learned on a few keys holds for all of the
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from pianohand.errors import ConfigError
@@ -19,15 +23,25 @@ from pianohand.ik.solver import HandIK
 from pianohand.keyboard.notes import note_name
 
 
+@dataclass(frozen=True)
+class PressPose:
+    """A finger's press pose over a key (read-only), or None and the reason there is none."""
+
+    q: np.ndarray | None
+    reason: str = ""
+
+
 class PressPoses:
-    """Cached press-start poses of one :class:`HandIK`."""
+    """The press poses of one :class:`HandIK`, each solved once."""
 
     def __init__(self, ik: HandIK):
         self.ik = ik
         self._refs: dict[tuple[Finger, int], np.ndarray] = {}
+        self._found: dict[tuple[Finger, int], PressPose] = {}
         self._raised = {f: np.array(list(finger_posture(f, "raised").values())) for f in FINGERS}
 
-    def style(self, finger: "Finger | int | str") -> str:
+    def posture(self, finger: "Finger | int | str") -> str:
+        """The posture a finger presses in: the thumb angled, the fingers extended."""
         return "angled" if parse_finger(finger).is_thumb else "extended"
 
     def _solve(self, targets: dict[Finger, int]) -> np.ndarray:
@@ -38,9 +52,11 @@ class PressPoses:
         start = self.ik.rest.copy()
         along = self.ik.scene.keyboard_pose.rotation()[:2, 0]
         xy = [self.ik.model.jnt_qposadr[self.ik.model.joint(j).id] for j in self.ik.hand.mount_joints[:2]]
-        gap = np.mean([(self.ik.target(f, k).point - self.ik.fingertip(start, f))[:2] for f, k in targets.items()], axis=0)
+        gap = np.mean(
+            [(self.ik.target(f, k).point - self.ik.fingertip(start, f))[:2] for f, k in targets.items()], axis=0
+        )
         start[xy] += along * float(np.dot(gap, along))
-        r = self.ik.solve(targets, styles={f: self.style(f) for f in targets}, previous=start)
+        r = self.ik.solve(targets, postures={f: self.posture(f) for f in targets}, previous=start)
         if not r.success:
             keys = ", ".join(f"{f.number} on {note_name(k)}" for f, k in targets.items())
             raise ConfigError(f"cannot hover fingers {keys}: {r.reason}")
@@ -70,10 +86,26 @@ class PressPoses:
         return ref, self._refs[(f, ref)]
 
     def _joints(self, f: Finger) -> list[int]:
-        return [self.ik.model.jnt_qposadr[self.ik.model.joint(self.ik.hand.prefix + j).id]
-                for j in finger_posture(f, "raised")]
+        return [
+            self.ik.model.jnt_qposadr[self.ik.model.joint(self.ik.hand.prefix + j).id]
+            for j in finger_posture(f, "raised")
+        ]
 
-    def hover(self, finger: "Finger | int | str", note: int) -> np.ndarray:
-        """The kinematic configuration ``finger`` presses ``note`` from."""
+    def pose(self, finger: "Finger | int | str", note: int) -> np.ndarray:
+        """The kinematic configuration ``finger`` presses ``note`` from (a ConfigError if the
+        mount cannot put it there)."""
         ref, q = self.reference(finger, self.ik.scene.keyboard.key(note).black)
         return self.ik.slid(q, finger, ref, note)
+
+    def find(self, finger: "Finger | int | str", note: int) -> PressPose:
+        """:meth:`pose` as a result (read-only, solved once), or the reason there is none."""
+        key = (parse_finger(finger), int(note))
+        if key not in self._found:
+            try:
+                q = self.pose(finger, note)
+            except ConfigError as exc:
+                self._found[key] = PressPose(None, str(exc))
+            else:
+                q.setflags(write=False)
+                self._found[key] = PressPose(q)
+        return self._found[key]

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from pianohand.fileio import atomic_open
 from pianohand.hand.fingers import FINGERS
@@ -78,10 +79,12 @@ def crossing_reach(ik: HandIK, finger: int, base: int = 64, max_interval: int = 
 
 
 def reach_table(ik: HandIK, base: int = 60, max_interval: int = 24) -> ReachTable:
-    pairs = tuple(pair_reach(ik, a.number, b.number, base, max_interval)
-                  for i, a in enumerate(FINGERS) for b in FINGERS[i + 1:])
-    crossings = {f.number: crossing_reach(ik, f.number, base + 4, min(max_interval, 12)) for f in FINGERS
-                 if not f.is_thumb}
+    pairs = tuple(
+        pair_reach(ik, a.number, b.number, base, max_interval) for i, a in enumerate(FINGERS) for b in FINGERS[i + 1 :]
+    )
+    crossings = {
+        f.number: crossing_reach(ik, f.number, base + 4, min(max_interval, 12)) for f in FINGERS if not f.is_thumb
+    }
     chords = {}
     for name, spec in CHORDS:
         r = ik.solve({f: parse_note(n) for f, n in spec.items()})
@@ -93,11 +96,31 @@ def write_csv(table: ReachTable, path: str | Path) -> None:
     """Rows: kind, fingers, base note, widest white/black interval or success, detail."""
     with atomic_open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["kind", "fingers", "base", "widest_white_semitones", "widest_black_semitones",
-                    "widest_comfortable_semitones", "success", "detail"])
+        w.writerow(
+            [
+                "kind",
+                "fingers",
+                "base",
+                "widest_white_semitones",
+                "widest_black_semitones",
+                "widest_comfortable_semitones",
+                "success",
+                "detail",
+            ]
+        )
         for p in table.pairs:
-            w.writerow(["pair", f"{p.low}-{p.high}", note_name(p.base), p.widest_white, p.widest_black,
-                        p.widest_comfortable, "", "reached: " + " ".join(map(str, p.reached))])
+            w.writerow(
+                [
+                    "pair",
+                    f"{p.low}-{p.high}",
+                    note_name(p.base),
+                    p.widest_white,
+                    p.widest_black,
+                    p.widest_comfortable,
+                    "",
+                    "reached: " + " ".join(map(str, p.reached)),
+                ]
+            )
         for f, k in table.crossings.items():
             w.writerow(["crossing", f"{f} over 1", "", k, "", "", k > 0, "semitones below the thumb"])
         for name, (ok, reason) in table.chords.items():
@@ -120,22 +143,18 @@ def draw_heatmap(ax, grid: np.ndarray):
 def write_heatmap(table: ReachTable, path: str | Path) -> None:
     """A 5 x 5 heatmap of the widest interval per finger pair: to a white key above the
     diagonal, to a black key below it."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     grid = np.full((5, 5), np.nan)
     for p in table.pairs:
         grid[p.low - 1, p.high - 1] = p.widest_white
         grid[p.high - 1, p.low - 1] = p.widest_black
-    fig, ax = plt.subplots(figsize=(5.6, 4.8))
+    fig = Figure(figsize=(5.6, 4.8))
+    ax = fig.subplots()
     im = draw_heatmap(ax, grid)
     base = note_name(table.pairs[0].base) if table.pairs else "?"
-    ax.set_title(f"widest interval (semitones) from {base}:\nupper triangle to a white key, lower to a black key",
-                 fontsize=9)
+    ax.set_title(
+        f"widest interval (semitones) from {base}:\nupper triangle to a white key, lower to a black key", fontsize=9
+    )
     fig.colorbar(im, ax=ax)
     fig.tight_layout()
     with atomic_open(path, "wb") as fh:
         fig.savefig(fh, format="png", dpi=110)
-    plt.close(fig)

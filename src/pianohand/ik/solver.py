@@ -30,7 +30,7 @@ POSITION_COST = 300.0  # per metre
 HEADING_COST = POSITION_COST / 60.0  # thesis: position 60 : 1 orientation
 HOLD_COST = 1000.0
 COUPLING_COST = 10.0
-POSTURE_COST = 0.05  # target fingers' style, per rad
+POSTURE_COST = 0.05  # target fingers' posture, per rad
 LIFTED_COST = 0.3  # non-target fingers held lifted
 MINIMAL_COST = 0.05  # toward the previous solution, per rad (mount: per 10 cm)
 TOLERANCE = 1e-3  # success: fingertip within 1 mm of its target
@@ -75,7 +75,9 @@ class IKResult:
 class HandIK:
     """IK for one mounted hand of a :class:`Scene` (keyboard pose from the scene)."""
 
-    def __init__(self, scene: Scene, spec: HoverSpec = HoverSpec(), hand: int = 0, fixed: dict[str, float] | None = None):
+    def __init__(
+        self, scene: Scene, spec: HoverSpec = HoverSpec(), hand: int = 0, fixed: dict[str, float] | None = None
+    ):
         """``fixed`` ({joint name without the hand's prefix: value}) holds those joints at
         those values in every solution."""
         self.scene = scene
@@ -95,12 +97,16 @@ class HandIK:
         self._dof = {n: int(m.jnt_dofadr[i]) for i, n in enumerate(self.joint_names)}
         self.configuration = mink.Configuration(m)
         self.limits = [mink.ConfigurationLimit(m)]
-        self._frame = {f: PositionTask(p.site, "site", cost=POSITION_COST, lm_damping=1e-3)
-                       for f, p in self.hand.fingers.items()}
-        self._hold = {f: PositionTask(p.site, "site", cost=HOLD_COST, lm_damping=1e-3)
-                      for f, p in self.hand.fingers.items()}
-        self._heading = {f: HeadingTask(p.site, "site", cost=HEADING_COST, tolerance=spec.heading_tolerance)
-                         for f, p in self.hand.fingers.items()}
+        self._frame = {
+            f: PositionTask(p.site, "site", cost=POSITION_COST, lm_damping=1e-3) for f, p in self.hand.fingers.items()
+        }
+        self._hold = {
+            f: PositionTask(p.site, "site", cost=HOLD_COST, lm_damping=1e-3) for f, p in self.hand.fingers.items()
+        }
+        self._heading = {
+            f: HeadingTask(p.site, "site", cost=HEADING_COST, tolerance=spec.heading_tolerance)
+            for f, p in self.hand.fingers.items()
+        }
         rows = []
         for f in ("FF", "MF", "RF", "LF"):
             r = np.zeros(m.nv)
@@ -139,8 +145,9 @@ class HandIK:
         f = parse_finger(finger)
         if height is None and f.is_thumb and self.spec.thumb_height is not None:
             height = self.spec.thumb_height
-        return key_target(self.scene.keyboard, self.scene.keyboard_pose, note, self.hand.finger(f).tip_radius,
-                          self.spec, height)
+        return key_target(
+            self.scene.keyboard, self.scene.keyboard_pose, note, self.hand.finger(f).tip_radius, self.spec, height
+        )
 
     def fingertip(self, q: np.ndarray, finger: "Finger | int | str") -> np.ndarray:
         self.configuration.update(q)
@@ -153,8 +160,10 @@ class HandIK:
         same relative to its key. A ConfigError if the mount cannot slide that far."""
         kb = self.scene.keyboard
         if kb.key(from_note).black != kb.key(to_note).black:
-            raise ConfigError(f"{note_name(from_note)} and {note_name(to_note)} differ in colour: a hover pose "
-                              "slides only between keys of one colour")
+            raise ConfigError(
+                f"{note_name(from_note)} and {note_name(to_note)} differ in colour: a hover pose "
+                "slides only between keys of one colour"
+            )
         shift = self.target(finger, to_note).point - self.target(finger, from_note).point
         out = np.asarray(q, dtype=float).copy()
         for name, d in zip(self.hand.mount_joints[:2], shift[:2]):
@@ -163,8 +172,10 @@ class HandIK:
             out[a] += d
             lo, hi = self.model.jnt_range[j]
             if not lo - 1e-9 <= out[a] <= hi + 1e-9:
-                raise ConfigError(f"the mount cannot slide to put finger {parse_finger(finger).number} over "
-                                  f"{note_name(to_note)} ({name} {out[a]:.3f} m outside [{lo:.3f}, {hi:.3f}])")
+                raise ConfigError(
+                    f"the mount cannot slide to put finger {parse_finger(finger).number} over "
+                    f"{note_name(to_note)} ({name} {out[a]:.3f} m outside [{lo:.3f}, {hi:.3f}])"
+                )
         return out
 
     def to_scene_qpos(self, q: np.ndarray, data: mujoco.MjData) -> None:
@@ -225,12 +236,21 @@ class HandIK:
         return worst
 
     # ------------------------------------------------------------------ solve
-    def solve(self, targets: dict, holds: dict | None = None, previous: np.ndarray | None = None,
-              minimal_motion: bool = True, height: float | None = None, max_iterations: int = 120,
-              tolerance: float = TOLERANCE, styles: dict | None = None, offsets: dict | None = None) -> IKResult:
+    def solve(
+        self,
+        targets: dict,
+        holds: dict | None = None,
+        previous: np.ndarray | None = None,
+        minimal_motion: bool = True,
+        height: float | None = None,
+        max_iterations: int = 120,
+        tolerance: float = TOLERANCE,
+        postures: dict | None = None,
+        offsets: dict | None = None,
+    ) -> IKResult:
         """Place each finger of ``targets`` ({finger: note}) over its key; ``holds``
         ({finger: world point}) keeps fingertips where they are. Starts from ``previous``
-        (or the rest posture) and, with ``minimal_motion``, stays close to it. ``styles``
+        (or the rest posture) and, with ``minimal_motion``, stays close to it. ``postures``
         ({finger: posture name}) overrides the default posture of a target finger
         (angled over white keys, extended over black). ``offsets`` ({finger: world vector,
         m}) moves a target finger's hover point."""
@@ -245,7 +265,9 @@ class HandIK:
             raise ConfigError(f"finger {next(iter(both)).code} is both held and given a new key")
         notes = list(goals.values())
         if len(set(notes)) != len(notes):
-            raise ConfigError(f"two fingers on one key ({note_name(max(set(notes), key=notes.count))}): give each finger its own key")
+            raise ConfigError(
+                f"two fingers on one key ({note_name(max(set(notes), key=notes.count))}): give each finger its own key"
+            )
         q0 = self.rest.copy() if previous is None else np.asarray(previous, dtype=float).copy()
         if q0.shape != (self.model.nq,):
             raise ConfigError(f"previous configuration needs {self.model.nq} values, got {q0.size}")
@@ -264,11 +286,11 @@ class HandIK:
             self._hold[f].set_target(p)
             tasks.append(self._hold[f])
         # Posture: angled fingers over white keys, extended over black; idle fingers lifted.
-        chosen = {parse_finger(f): name for f, name in (styles or {}).items()}
-        styles = {f: chosen.get(f, "extended" if is_black(n) else "angled") for f, n in goals.items()}
+        chosen = {parse_finger(f): name for f, name in (postures or {}).items()}
+        postures = {f: chosen.get(f, "extended" if is_black(n) else "angled") for f, n in goals.items()}
         idle = [f for f in self.hand.fingers if f not in goals and f not in held]
-        styles.update({f: "raised" for f in idle})
-        posture_target = self.posture_q("hover", styles)
+        postures.update({f: "raised" for f in idle})
+        posture_target = self.posture_q("hover", postures)
         cost, lifted = np.zeros(self.model.nv), np.zeros(self.model.nv)
         for f in self.hand.fingers:
             dofs = [self._dof[j] for j in self.hand.finger(f).joints]
@@ -302,7 +324,9 @@ class HandIK:
         try:
             # From a configuration that already meets the targets (a warm start), only the
             # refinement runs.
-            first = 0 if self._worst(conf, key_targets, held) > tolerance else min(PHASE1_ITERATIONS, max_iterations // 2)
+            first = (
+                0 if self._worst(conf, key_targets, held) > tolerance else min(PHASE1_ITERATIONS, max_iterations // 2)
+            )
             first = min(PHASE1_ITERATIONS, max_iterations // 2) - first
             for phase, budget in ((0, first), (1, max_iterations - first)):
                 if phase == 1:
@@ -315,8 +339,11 @@ class HandIK:
                         break
                     conf.integrate_inplace(v, 1.0)
                     step = float(np.max(np.abs(v)))
-                    if step < 1e-6 or (phase == 0 and step < 1e-3) or (
-                            phase == 1 and step < 1e-4 and self._worst(conf, key_targets, held) < 0.05 * tolerance):
+                    if (
+                        step < 1e-6
+                        or (phase == 0 and step < 1e-3)
+                        or (phase == 1 and step < 1e-4 and self._worst(conf, key_targets, held) < 0.05 * tolerance)
+                    ):
                         break
         finally:
             for t, c in zip(soft, saved):
@@ -344,8 +371,9 @@ class HandIK:
             worst = max(worst, float(np.linalg.norm(p - t)))
         return worst
 
-    def _result(self, q: np.ndarray, key_targets: dict, held: dict, idle: list, iterations: int,
-                tolerance: float) -> IKResult:
+    def _result(
+        self, q: np.ndarray, key_targets: dict, held: dict, idle: list, iterations: int, tolerance: float
+    ) -> IKResult:
         conf = self.configuration
         conf.update(q)
         out = []
@@ -356,7 +384,11 @@ class HandIK:
             axis = tf.rotation().as_matrix()[:, 2]
             heading = math.asin(min(1.0, abs(float(axis @ kt.across)) / max(1e-9, float(np.linalg.norm(axis)))))
             err = p - kt.point
-            out.append(FingerResult(f, kt.note, kt.point, p, float(np.linalg.norm(err)), float(np.linalg.norm(err[:2])), heading))
+            out.append(
+                FingerResult(
+                    f, kt.note, kt.point, p, float(np.linalg.norm(err)), float(np.linalg.norm(err[:2])), heading
+                )
+            )
         for f, t in held.items():
             p = conf.get_transform_frame_to_world(self.hand.finger(f).site, "site").translation()
             err = p - t
@@ -370,19 +402,27 @@ class HandIK:
         else:
             low = {c: v for c, v in clear.items() if v < 0.0}
             clash = self.self_collision(q)
-            askew = [r for r in out if r.note is not None and r.heading > HEADING_LIMIT_FACTOR * self.spec.heading_tolerance]
+            askew = [
+                r for r in out if r.note is not None and r.heading > HEADING_LIMIT_FACTOR * self.spec.heading_tolerance
+            ]
             if askew:
                 r = max(askew, key=lambda r: r.heading)
-                reason = (f"finger {r.finger.number} ({r.finger.code}) reaches {note_name(r.note)} only lying across "
-                          f"the keys (its distal phalanx {math.degrees(r.heading):.0f}° off the key's direction)")
+                reason = (
+                    f"finger {r.finger.number} ({r.finger.code}) reaches {note_name(r.note)} only lying across "
+                    f"the keys (its distal phalanx {math.degrees(r.heading):.0f}° off the key's direction)"
+                )
             elif clash:
                 a, b, depth = clash
                 crossing = " (a finger-over-thumb crossing)" if a.is_thumb or b.is_thumb else ""
-                reason = (f"fingers {a.number} ({a.code}) and {b.number} ({b.code}) would pass through each other "
-                          f"by {depth * 1e3:.1f} mm{crossing}")
+                reason = (
+                    f"fingers {a.number} ({a.code}) and {b.number} ({b.code}) would pass through each other "
+                    f"by {depth * 1e3:.1f} mm{crossing}"
+                )
             elif low:
                 code, v = min(low.items(), key=lambda kv: kv[1])
-                reason = f"idle finger {code} reaches {-v * 1e3:.1f} mm below the black-key tops: it could touch other keys"
+                reason = (
+                    f"idle finger {code} reaches {-v * 1e3:.1f} mm below the black-key tops: it could touch other keys"
+                )
         return IKResult(q, self.joint_names, tuple(out), not reason, reason, iterations, clear)
 
     def _explain(self, r: FingerResult, key_targets: dict, q: np.ndarray) -> str:
@@ -401,18 +441,30 @@ class HandIK:
         else:
             mount = q[self._mount]
             lo, hi = self._lo[self._mount], self._hi[self._mount]
-            at_limit = [self.joint_names[int(np.flatnonzero(self.model.jnt_dofadr == d)[0])] for d, v, a, b in
-                        zip(self._mount, mount, lo, hi) if v <= a + 1e-4 or v >= b - 1e-4]
+            at_limit = [
+                self.joint_names[int(np.flatnonzero(self.model.jnt_dofadr == d)[0])]
+                for d, v, a, b in zip(self._mount, mount, lo, hi)
+                if v <= a + 1e-4 or v >= b - 1e-4
+            ]
             if at_limit:
                 return f"{head}: out of mount range ({', '.join(at_limit)} at its limit)"
         thumb = next((f for f in key_targets if f.is_thumb), None)
         if thumb is not None:
-            crossing = [f for f, kt in key_targets.items() if not f.is_thumb and
-                        (kt.note < key_targets[thumb].note if self.hand.side == "right" else kt.note > key_targets[thumb].note)]
+            crossing = [
+                f
+                for f, kt in key_targets.items()
+                if not f.is_thumb
+                and (
+                    kt.note < key_targets[thumb].note
+                    if self.hand.side == "right"
+                    else kt.note > key_targets[thumb].note
+                )
+            ]
             if crossing:
                 f = crossing[0]
-                return (f"{head}{with_others}: finger {f.number} over the thumb (a crossing) is not possible "
-                        "for this hand")
+                return (
+                    f"{head}{with_others}: finger {f.number} over the thumb (a crossing) is not possible for this hand"
+                )
         if others:
             span = max(kt.note for kt in key_targets.values()) - min(kt.note for kt in key_targets.values())
             return f"{head}{with_others}: span too wide ({span} semitones)"

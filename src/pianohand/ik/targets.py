@@ -54,8 +54,14 @@ class KeyTarget:
     surface: np.ndarray  # the point on the key's top surface below the target
 
 
-def key_target(keyboard: Keyboard, pose: KeyboardPose, note: int, tip_radius: float,
-               spec: HoverSpec = HoverSpec(), height: float | None = None) -> KeyTarget:
+def key_target(
+    keyboard: Keyboard,
+    pose: KeyboardPose,
+    note: int,
+    tip_radius: float,
+    spec: HoverSpec = HoverSpec(),
+    height: float | None = None,
+) -> KeyTarget:
     """The hover target of a fingertip (skin ``tip_radius`` around its site) over ``note``;
     ``height`` overrides the spec's (0 puts the skin on the key top)."""
     key = keyboard.key(note)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import mink
 import numpy as np
-
 from mink.tasks.task import Task
 
 
@@ -16,8 +15,15 @@ class HeadingTask(Task):
 
     k: int = 1
 
-    def __init__(self, frame_name: str, frame_type: str = "site", axis=(0.0, 0.0, 1.0), cost: float = 1.0,
-                 tolerance: float = 0.0, lm_damping: float = 0.0):
+    def __init__(
+        self,
+        frame_name: str,
+        frame_type: str = "site",
+        axis=(0.0, 0.0, 1.0),
+        cost: float = 1.0,
+        tolerance: float = 0.0,
+        lm_damping: float = 0.0,
+    ):
         super().__init__(cost=np.array([cost]), gain=1.0, lm_damping=lm_damping)
         self.frame_name, self.frame_type = frame_name, frame_type
         self.axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)

@@ -54,9 +54,18 @@ class KeyDimensions:
 
     def __post_init__(self) -> None:
         for name in (
-            "white_pitch", "white_width", "white_length", "white_height", "black_width",
-            "black_length", "black_height", "front_travel", "white_mass", "black_mass",
-            "rest_force", "bottom_force",
+            "white_pitch",
+            "white_width",
+            "white_length",
+            "white_height",
+            "black_width",
+            "black_length",
+            "black_height",
+            "front_travel",
+            "white_mass",
+            "black_mass",
+            "rest_force",
+            "bottom_force",
         ):
             if not getattr(self, name) > 0:
                 raise ConfigError(f"key dimension {name} must be positive, got {getattr(self, name)}")
@@ -181,9 +190,7 @@ class Keyboard:
         """The key of a MIDI note or note name; a clear error when it is not on this keyboard."""
         n = parse_note(note)
         if n not in self._by_note:
-            raise ConfigError(
-                f"{note_name(n)} ({n}) is not on this keyboard ({self.describe()})"
-            )
+            raise ConfigError(f"{note_name(n)} ({n}) is not on this keyboard ({self.describe()})")
         return self._by_note[n]
 
     def __contains__(self, note: object) -> bool:
@@ -207,7 +214,9 @@ class Keyboard:
         return self.n_white * self.dims.white_pitch
 
     def describe(self) -> str:
-        return f"{note_name(self.lowest)}-{note_name(self.highest)}, MIDI {self.lowest}-{self.highest}, {self.n_keys} keys"
+        return (
+            f"{note_name(self.lowest)}-{note_name(self.highest)}, MIDI {self.lowest}-{self.highest}, {self.n_keys} keys"
+        )
 
     def site_positions(self) -> np.ndarray:
         """(n_keys, 3) key sites in the keyboard frame."""
@@ -235,9 +244,16 @@ class Keyboard:
                 half_size=(d.black_width / 2, length / 2, d.black_height / 2),
             )
             return Key(
-                note=note, name=note_name(note), index=index, black=True,
-                hinge=(cx, L, top), site=(cx, L - length, top), length=length,
-                boxes=(box,), mass=d.black_mass, max_angle=d.max_angle,
+                note=note,
+                name=note_name(note),
+                index=index,
+                black=True,
+                hinge=(cx, L, top),
+                site=(cx, L - length, top),
+                length=length,
+                boxes=(box,),
+                mass=d.black_mass,
+                max_angle=d.max_angle,
             )
         left = self._slot_left(note)
         front_lo, front_hi = left + d.gap / 2, left + d.white_pitch - d.gap / 2
@@ -258,7 +274,14 @@ class Keyboard:
             half_size=((back_hi - back_lo) / 2, (L - fl) / 2, h / 2),
         )
         return Key(
-            note=note, name=note_name(note), index=index, black=False,
-            hinge=(cx, L, 0.0), site=(cx, 0.0, 0.0), length=L,
-            boxes=(front, back), mass=d.white_mass, max_angle=d.max_angle,
+            note=note,
+            name=note_name(note),
+            index=index,
+            black=False,
+            hinge=(cx, L, 0.0),
+            site=(cx, 0.0, 0.0),
+            length=L,
+            boxes=(front, back),
+            mass=d.white_mass,
+            max_angle=d.max_angle,
         )

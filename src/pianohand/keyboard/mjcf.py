@@ -65,9 +65,7 @@ def add_keyboard(
     Returns the keyboard's root body. Angles in the spec must be radians.
     """
     half = yaw / 2
-    root = spec.worldbody.add_body(
-        name=name, pos=list(pos), quat=[math.cos(half), 0.0, 0.0, math.sin(half)]
-    )
+    root = spec.worldbody.add_body(name=name, pos=list(pos), quat=[math.cos(half), 0.0, 0.0, math.sin(half)])
     d = keyboard.dims
     for key in keyboard.keys:
         spring = key_spring(key, keyboard, gravity=-float(spec.option.gravity[2]) or GRAVITY)
@@ -98,8 +96,11 @@ def add_keyboard(
             )
         site = np.subtract(key.site, key.hinge)
         body.add_site(
-            name=key_site_name(key.note), pos=site.tolist(), size=[0.002, 0.002, 0.002],
-            rgba=[0.9, 0.2, 0.2, 1.0], group=4,
+            name=key_site_name(key.note),
+            pos=site.tolist(),
+            size=[0.002, 0.002, 0.002],
+            rgba=[0.9, 0.2, 0.2, 1.0],
+            group=4,
         )
     _add_case(root, keyboard)
     return root
@@ -120,10 +121,18 @@ def _add_case(root: mujoco.MjsBody, keyboard: Keyboard) -> None:
             (w / 2 + cheek, 0.029, (top - bottom) / 2),
         ),
         "case_left": ((-cheek / 2 - 0.001, depth / 2, (bottom + top) / 2), (cheek / 2, depth / 2, (top - bottom) / 2)),
-        "case_right": ((w + cheek / 2 + 0.001, depth / 2, (bottom + top) / 2), (cheek / 2, depth / 2, (top - bottom) / 2)),
+        "case_right": (
+            (w + cheek / 2 + 0.001, depth / 2, (bottom + top) / 2),
+            (cheek / 2, depth / 2, (top - bottom) / 2),
+        ),
     }
     for gname, (center, half) in boxes.items():
         root.add_geom(
-            name=gname, type=mujoco.mjtGeom.mjGEOM_BOX, pos=list(center), size=list(half),
-            rgba=list(CASE_RGBA), contype=collision.CASE_CONTYPE, conaffinity=collision.CASE_CONAFFINITY,
+            name=gname,
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            pos=list(center),
+            size=list(half),
+            rgba=list(CASE_RGBA),
+            contype=collision.CASE_CONTYPE,
+            conaffinity=collision.CASE_CONAFFINITY,
         )

@@ -38,9 +38,7 @@ def parse_note(value: int | str) -> int:
         else:
             match = _NAME_RE.match(text)
             if match is None:
-                raise ConfigError(
-                    f"cannot read note {value!r}: give a MIDI number (60) or a name like C4, F#3, Bb2"
-                )
+                raise ConfigError(f"cannot read note {value!r}: give a MIDI number (60) or a name like C4, F#3, Bb2")
             letter, accidental, octave = match.groups()
             note = _NATURAL[letter.upper()] + 12 * (int(octave) + 1)
             note += {"#": 1, "♯": 1, "b": -1, "♭": -1}.get(accidental, 0)

@@ -64,9 +64,7 @@ class VelocitySensing:
     def __post_init__(self) -> None:
         a, b = self.switch_fractions
         if not 0 < a < b <= 1:
-            raise ConfigError(
-                f"switch fractions must satisfy 0 < first < second <= 1 of the key travel, got {a}, {b}"
-            )
+            raise ConfigError(f"switch fractions must satisfy 0 < first < second <= 1 of the key travel, got {a}, {b}")
         if not 0 <= self.release_velocity <= 127:
             raise ConfigError(f"release velocity {self.release_velocity} is outside 0..127")
 
@@ -171,9 +169,7 @@ class KeySensor:
                     self._t1[k] = np.nan
             elif kind == self._S1_UP:
                 if self._on[k]:
-                    events.append(
-                        NoteEvent(float(tc), int(self.notes[k]), self.sensing.release_velocity, False)
-                    )
+                    events.append(NoteEvent(float(tc), int(self.notes[k]), self.sensing.release_velocity, False))
                     self._on[k] = False
                 self._t1[k] = np.nan
         return events

@@ -124,8 +124,9 @@ def _merge_close(grid: np.ndarray, special: np.ndarray, tol: float) -> np.ndarra
     return np.unique(np.concatenate([grid, special]))
 
 
-def _window(first: JointTrajectory, second: JointTrajectory, tail: float, head: float, overlap: float,
-            samples: int) -> JointTrajectory:
+def _window(
+    first: JointTrajectory, second: JointTrajectory, tail: float, head: float, overlap: float, samples: int
+) -> JointTrajectory:
     """The mixed motion over a window of length tail + head − overlap, on local time [0, Tb]."""
     tb = tail + head - overlap
     t1_0 = first.end_time - tail  # where the window starts on the first motion's clock
@@ -183,8 +184,15 @@ def _window(first: JointTrajectory, second: JointTrajectory, tail: float, head: 
     return JointTrajectory(first.joint_names, w, pos, vel, acc, acc_before)
 
 
-def _feasible_window(first: JointTrajectory, second: JointTrajectory, tail: float, head: float,
-                     limits: JointLimits, samples: int, rtol: float) -> tuple[JointTrajectory | None, float]:
+def _feasible_window(
+    first: JointTrajectory,
+    second: JointTrajectory,
+    tail: float,
+    head: float,
+    limits: JointLimits,
+    samples: int,
+    rtol: float,
+) -> tuple[JointTrajectory | None, float]:
     """The window with the largest overlap (time saved) that keeps every joint within its
     limits, found by bisection on coarse windows and confirmed on the final one."""
     largest = min(tail, head)
@@ -218,8 +226,14 @@ def _feasible_window(first: JointTrajectory, second: JointTrajectory, tail: floa
     return None, 0.0
 
 
-def blend(motions: Sequence[JointTrajectory], radius: "float | Sequence[float]", limits: JointLimits,
-          weights: np.ndarray | None = None, samples: int = 256, rtol: float = 1e-9) -> Blended:
+def blend(
+    motions: Sequence[JointTrajectory],
+    radius: "float | Sequence[float]",
+    limits: JointLimits,
+    weights: np.ndarray | None = None,
+    samples: int = 256,
+    rtol: float = 1e-9,
+) -> Blended:
     """Join ``motions`` (each starting where the previous ends) into one trajectory that
     does not stop at junctions where both motions are at rest; see the module doc for the
     radius, clamping and limit rules. ``radius`` may be one value or one per junction."""
@@ -245,7 +259,9 @@ def blend(motions: Sequence[JointTrajectory], radius: "float | Sequence[float]",
     for k in range(n_j):
         first, second = parts[k], parts[k + 1]
         point = first.positions[-1]
-        at_rest = np.allclose(first.velocities[-1], 0.0, atol=1e-12) and np.allclose(second.velocities[0], 0.0, atol=1e-12)
+        at_rest = np.allclose(first.velocities[-1], 0.0, atol=1e-12) and np.allclose(
+            second.velocities[0], 0.0, atol=1e-12
+        )
         tail = head = overlap = 0.0
         clamped = False
         if at_rest and radii[k] > 0:
@@ -260,8 +276,11 @@ def blend(motions: Sequence[JointTrajectory], radius: "float | Sequence[float]",
             whole = tail >= first.duration or head >= second.duration  # radius covers a whole motion
             if whole or tail > tail_max or head > head_max:
                 clamped = True
-                warnings.warn(f"blend radius {radii[k]:.4g} at junction {k} is larger than the motions allow; "
-                              "clamped", BlendWarning, stacklevel=2)
+                warnings.warn(
+                    f"blend radius {radii[k]:.4g} at junction {k} is larger than the motions allow; clamped",
+                    BlendWarning,
+                    stacklevel=2,
+                )
                 tail, head = min(tail, tail_max), min(head, head_max)
             # A window border within SNAP of a phase switch moves onto it: no sliver interval.
             tail = first.end_time - _nearest_knot(first.end_time - tail, first.times)

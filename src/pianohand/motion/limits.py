@@ -39,12 +39,21 @@ class JointLimits:
             object.__setattr__(self, field, arr)
 
     @classmethod
-    def uniform(cls, names: "tuple[str, ...] | list[str]", velocity: float, acceleration: float,
-                deceleration: float | None = None) -> "JointLimits":
+    def uniform(
+        cls,
+        names: "tuple[str, ...] | list[str]",
+        velocity: float,
+        acceleration: float,
+        deceleration: float | None = None,
+    ) -> "JointLimits":
         """The same limits for every joint."""
         n = len(names)
-        return cls(tuple(names), np.full(n, velocity), np.full(n, acceleration),
-                   None if deceleration is None else np.full(n, deceleration))
+        return cls(
+            tuple(names),
+            np.full(n, velocity),
+            np.full(n, acceleration),
+            None if deceleration is None else np.full(n, deceleration),
+        )
 
     def scaled(self, velocity_scaling: float = 1.0, acceleration_scaling: float = 1.0) -> "JointLimits":
         """Limits multiplied by scaling factors in (0, 1]."""
@@ -53,8 +62,12 @@ class JointLimits:
                 raise ConfigError(f"{name} scaling must be in (0, 1], got {f}")
         if velocity_scaling == 1.0 and acceleration_scaling == 1.0:
             return self
-        return JointLimits(self.names, self.velocity * velocity_scaling, self.acceleration * acceleration_scaling,
-                           self.deceleration * acceleration_scaling)
+        return JointLimits(
+            self.names,
+            self.velocity * velocity_scaling,
+            self.acceleration * acceleration_scaling,
+            self.deceleration * acceleration_scaling,
+        )
 
     def subset(self, names: "tuple[str, ...] | list[str]") -> "JointLimits":
         """The limits of ``names``, in that order."""

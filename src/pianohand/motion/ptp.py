@@ -115,8 +115,14 @@ def ptp_profile(start: np.ndarray, goal: np.ndarray, limits: JointLimits) -> PTP
     return PTPProfile(t1, t2, T, lead, T, synced | still, sign * v, sign * a, -sign * d)  # still: sign 0
 
 
-def ptp(start: np.ndarray, goal: np.ndarray, limits: JointLimits, velocity_scaling: float = 1.0,
-        acceleration_scaling: float = 1.0, joint_names: tuple[str, ...] | None = None) -> JointTrajectory:
+def ptp(
+    start: np.ndarray,
+    goal: np.ndarray,
+    limits: JointLimits,
+    velocity_scaling: float = 1.0,
+    acceleration_scaling: float = 1.0,
+    joint_names: tuple[str, ...] | None = None,
+) -> JointTrajectory:
     """Synchronized rest-to-rest motion from ``start`` to ``goal`` (see the module doc),
     with knots at every phase switch so the trajectory is the exact profile.
 
@@ -138,8 +144,9 @@ def ptp(start: np.ndarray, goal: np.ndarray, limits: JointLimits, velocity_scali
     moving = prof.peak_velocity != 0
     own = moving & ~prof.synchronized
     lead = prof.leader
-    knots = np.sort(np.concatenate([[0.0, prof.t_accel[lead], prof.t_cruise[lead], T],
-                                    prof.t_accel[own], prof.t_cruise[own]]))
+    knots = np.sort(
+        np.concatenate([[0.0, prof.t_accel[lead], prof.t_cruise[lead], T], prof.t_accel[own], prof.t_cruise[own]])
+    )
     # Drop knots closer than rounding to a neighbour (a cruise phase of zero length).
     keep = np.concatenate([[True], np.diff(knots) > 1e-12 * T])
     keep[-1] = True

@@ -42,8 +42,9 @@ def quintic_coefficients(p0, v0, a0, p1, v1, a1, duration: "float | np.ndarray" 
     return np.stack(np.broadcast_arrays(b0, b1, b2, b3, b4, b5), axis=-1)
 
 
-def quintic_evaluate(coefficients: np.ndarray, s: np.ndarray, duration: "float | np.ndarray" = 1.0
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def quintic_evaluate(
+    coefficients: np.ndarray, s: np.ndarray, duration: "float | np.ndarray" = 1.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Position, velocity and acceleration (per unit time) of the quintic with
     ``coefficients`` (…, 6) at normalised times ``s`` (broadcast against …)."""
     b = np.asarray(coefficients, dtype=float)

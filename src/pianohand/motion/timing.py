@@ -27,8 +27,11 @@ def scale(trajectory: JointTrajectory, factor: float) -> JointTrajectory:
         raise ConfigError(f"scale factor must be a positive number, got {factor}")
     t0 = trajectory.start_time
     return JointTrajectory(
-        trajectory.joint_names, t0 + (trajectory.times - t0) / factor, trajectory.positions,
-        trajectory.velocities * factor, trajectory.accelerations * factor**2,
+        trajectory.joint_names,
+        t0 + (trajectory.times - t0) / factor,
+        trajectory.positions,
+        trajectory.velocities * factor,
+        trajectory.accelerations * factor**2,
         trajectory.accelerations_before * factor**2,
     )
 
@@ -43,8 +46,9 @@ def scale_to_duration(trajectory: JointTrajectory, duration: float) -> JointTraj
     # Land the last knot exactly on the target (the division may be off by one ulp).
     times = out.times.copy()
     times[-1] = trajectory.start_time + duration
-    return JointTrajectory(out.joint_names, times, out.positions, out.velocities, out.accelerations,
-                           out.accelerations_before)
+    return JointTrajectory(
+        out.joint_names, times, out.positions, out.velocities, out.accelerations, out.accelerations_before
+    )
 
 
 def whole_note_length(durations: Sequence[float], note_divisors: Sequence[float]) -> float:
@@ -67,8 +71,9 @@ def scale_factors(durations: Sequence[float], note_divisors: Sequence[float]) ->
     return whole, np.asarray(durations, dtype=float) / (whole / np.asarray(note_divisors, dtype=float))
 
 
-def scale_to_notes(segments: Sequence[JointTrajectory], note_divisors: Sequence[float]
-                   ) -> tuple[float, list[JointTrajectory]]:
+def scale_to_notes(
+    segments: Sequence[JointTrajectory], note_divisors: Sequence[float]
+) -> tuple[float, list[JointTrajectory]]:
     """The thesis' scaling: every segment scaled to its note's length at the fastest
     whole note they all allow (eq. 3.5-3.6); returns that whole-note length and the segments."""
     whole, _ = scale_factors([s.duration for s in segments], note_divisors)
@@ -85,7 +90,9 @@ class TempoFit:
     onsets: np.ndarray  # slowed onset times
 
 
-def fit_to_onsets(segments: Sequence[JointTrajectory], onsets: Sequence[float], allow_slowdown: bool = True) -> TempoFit:
+def fit_to_onsets(
+    segments: Sequence[JointTrajectory], onsets: Sequence[float], allow_slowdown: bool = True
+) -> TempoFit:
     """Scale segment i (as fast as it can go: its duration is the minimum) to span from
     onset i to onset i+1, after slowing the whole score by the smallest uniform factor that
     makes every segment feasible (the general form of eq. 3.5 for any rhythm)."""
@@ -133,5 +140,6 @@ def resample(trajectory: JointTrajectory, rate: float) -> JointTrajectory:
         times[-1] = trajectory.end_time
     st_r = trajectory.sample(times, "right")
     st_l = trajectory.sample(times, "left")
-    return JointTrajectory(trajectory.joint_names, times, st_r.positions, st_r.velocities, st_r.accelerations,
-                           st_l.accelerations)
+    return JointTrajectory(
+        trajectory.joint_names, times, st_r.positions, st_r.velocities, st_r.accelerations, st_l.accelerations
+    )

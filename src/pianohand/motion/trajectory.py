@@ -113,7 +113,9 @@ class JointTrajectory:
         steps = np.diff(t)
         if np.any(steps <= 0):
             k = int(np.flatnonzero(steps <= 0)[0])
-            raise TrajectoryError(f"trajectory times must be strictly increasing: t[{k + 1}]={t[k + 1]!r} follows t[{k}]={t[k]!r}")
+            raise TrajectoryError(
+                f"trajectory times must be strictly increasing: t[{k + 1}]={t[k + 1]!r} follows t[{k}]={t[k]!r}"
+            )
         t.setflags(write=False)
         object.__setattr__(self, "times", t)
         n, j = t.size, len(names)
@@ -123,15 +125,26 @@ class JointTrajectory:
         object.__setattr__(self, "accelerations_before", _as_matrix("accelerations_before", before, n, j))
 
     @classmethod
-    def _trusted(cls, joint_names: tuple[str, ...], times: np.ndarray, positions: np.ndarray,
-                 velocities: np.ndarray, accelerations: np.ndarray,
-                 accelerations_before: np.ndarray) -> "JointTrajectory":
+    def _trusted(
+        cls,
+        joint_names: tuple[str, ...],
+        times: np.ndarray,
+        positions: np.ndarray,
+        velocities: np.ndarray,
+        accelerations: np.ndarray,
+        accelerations_before: np.ndarray,
+    ) -> "JointTrajectory":
         """Construct from arrays this package produced and already knows to be valid
         (float, right shapes, finite, strictly increasing times), skipping the checks."""
         obj = object.__new__(cls)
-        for name, value in (("joint_names", joint_names), ("times", times), ("positions", positions),
-                            ("velocities", velocities), ("accelerations", accelerations),
-                            ("accelerations_before", accelerations_before)):
+        for name, value in (
+            ("joint_names", joint_names),
+            ("times", times),
+            ("positions", positions),
+            ("velocities", velocities),
+            ("accelerations", accelerations),
+            ("accelerations_before", accelerations_before),
+        ):
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)
             object.__setattr__(obj, name, value)
@@ -172,8 +185,11 @@ class JointTrajectory:
         tq = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), self.times[0], self.times[-1])
         if self.times.size == 1:
             m = tq.size
-            st = JointState(np.tile(self.positions[0], (m, 1)), np.tile(self.velocities[0], (m, 1)),
-                            np.tile(self.accelerations[0], (m, 1)))
+            st = JointState(
+                np.tile(self.positions[0], (m, 1)),
+                np.tile(self.velocities[0], (m, 1)),
+                np.tile(self.accelerations[0], (m, 1)),
+            )
         else:
             idx = np.searchsorted(self.times, tq, side=side) - 1
             idx = np.clip(idx, 0, self.times.size - 2)
@@ -181,8 +197,13 @@ class JointTrajectory:
             h = (self.times[idx + 1] - t0)[:, None]
             s = ((tq - t0)[:, None]) / h
             coeffs = quintic_coefficients(
-                self.positions[idx], self.velocities[idx], self.accelerations[idx],
-                self.positions[idx + 1], self.velocities[idx + 1], self.accelerations_before[idx + 1], h,
+                self.positions[idx],
+                self.velocities[idx],
+                self.accelerations[idx],
+                self.positions[idx + 1],
+                self.velocities[idx + 1],
+                self.accelerations_before[idx + 1],
+                h,
             )
             p, v, a = quintic_evaluate(coeffs, s, h)
             st = JointState(p, v, a)
@@ -193,8 +214,15 @@ class JointTrajectory:
     def _coefficients(self) -> tuple[np.ndarray, np.ndarray]:
         """Per-interval quintic coefficients (N-1, J, 6) and interval lengths (N-1,)."""
         h = np.diff(self.times)
-        c = quintic_coefficients(self.positions[:-1], self.velocities[:-1], self.accelerations[:-1],
-                                 self.positions[1:], self.velocities[1:], self.accelerations_before[1:], h[:, None])
+        c = quintic_coefficients(
+            self.positions[:-1],
+            self.velocities[:-1],
+            self.accelerations[:-1],
+            self.positions[1:],
+            self.velocities[1:],
+            self.accelerations_before[1:],
+            h[:, None],
+        )
         return c, h
 
     def extrema(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -221,7 +249,7 @@ class JointTrajectory:
             vals = np.where(np.isnan(s), -np.inf, vals) / hh[:, None] ** scale_pow
             best = np.argmax(vals, axis=1)
             v = vals[np.arange(vals.shape[0]), best].reshape(m, n_j)
-            t = (self.times[:-1, None] + np.nan_to_num(s[np.arange(s.shape[0]), best]).reshape(m, n_j) * h[:, None])
+            t = self.times[:-1, None] + np.nan_to_num(s[np.arange(s.shape[0]), best]).reshape(m, n_j) * h[:, None]
             k = np.argmax(v, axis=0)
             out += [v[k, np.arange(n_j)], t[k, np.arange(n_j)]]
         return out[0], out[1], out[2], out[3]
@@ -251,12 +279,16 @@ class JointTrajectory:
             ratio = value / bound
             jj = int(np.argmax(ratio))
             if ratio[jj] > 1.0 + rtol:
-                return (f"joint {self.joint_names[jj]} exceeds its {label} limit {bound[jj]:.6g}{unit} "
-                        f"at t={when[jj]:.6f} s ({value[jj]:.6g}{unit})")
+                return (
+                    f"joint {self.joint_names[jj]} exceeds its {label} limit {bound[jj]:.6g}{unit} "
+                    f"at t={when[jj]:.6f} s ({value[jj]:.6g}{unit})"
+                )
         asym = lim.acceleration != lim.deceleration
         if np.any(asym) and self.times.size > 1:
             u = np.linspace(0.0, 1.0, per_interval + 1)
-            tt = np.unique(np.concatenate([(self.times[:-1, None] + np.diff(self.times)[:, None] * u).reshape(-1), ta, tv]))
+            tt = np.unique(
+                np.concatenate([(self.times[:-1, None] + np.diff(self.times)[:, None] * u).reshape(-1), ta, tv])
+            )
             for side in ("right", "left"):
                 st = self.sample(tt, side)
                 # At rest, the velocity an instant after (before) tells: from rest any
@@ -270,8 +302,10 @@ class JointTrajectory:
                 k, jj = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
                 if ratio[k, jj] > 1.0 + rtol:
                     what = "acceleration" if speeding[k, jj] else "deceleration"
-                    return (f"joint {self.joint_names[jj]} exceeds its {what} limit {bound[k, jj]:.6g}/s² "
-                            f"at t={tt[k]:.6f} s ({abs(st.accelerations[k, jj]):.6g}/s²)")
+                    return (
+                        f"joint {self.joint_names[jj]} exceeds its {what} limit {bound[k, jj]:.6g}/s² "
+                        f"at t={tt[k]:.6f} s ({abs(st.accelerations[k, jj]):.6g}/s²)"
+                    )
         return None
 
     def check_limits(self, limits: JointLimits, rtol: float = 1e-9) -> None:
@@ -283,8 +317,14 @@ class JointTrajectory:
     # -- editing ----------------------------------------------------------------------
     def shifted(self, dt: float) -> "JointTrajectory":
         """The same trajectory ``dt`` seconds later."""
-        return JointTrajectory(self.joint_names, self.times + dt, self.positions, self.velocities,
-                               self.accelerations, self.accelerations_before)
+        return JointTrajectory(
+            self.joint_names,
+            self.times + dt,
+            self.positions,
+            self.velocities,
+            self.accelerations,
+            self.accelerations_before,
+        )
 
     def starting_at(self, t0: float) -> "JointTrajectory":
         return self.shifted(t0 - self.start_time)
@@ -299,7 +339,9 @@ class JointTrajectory:
         t_from = for_knot(t_from) if abs(for_knot(t_from) - t_from) <= 1e-9 else t_from
         t_to = for_knot(t_to) if abs(for_knot(t_to) - t_to) <= 1e-9 else t_to
         if not t_from < t_to:
-            raise TrajectoryError(f"empty segment [{t_from}, {t_to}] of a trajectory on [{self.start_time}, {self.end_time}]")
+            raise TrajectoryError(
+                f"empty segment [{t_from}, {t_to}] of a trajectory on [{self.start_time}, {self.end_time}]"
+            )
         tol = 1e-12 * max(1.0, abs(t_from), abs(t_to))  # knots closer than this to an end merge into it
         inside = (self.times > t_from + tol) & (self.times < t_to - tol)
         a, b = self.sample(t_from, "right"), self.sample(t_to, "left")
@@ -325,9 +367,14 @@ class JointTrajectory:
         tt = np.concatenate([self.times, keep])
         order = np.argsort(tt, kind="stable")
         stack = lambda a, b: np.vstack([a, b])[order]  # noqa: E731
-        return JointTrajectory(self.joint_names, tt[order], stack(self.positions, st.positions),
-                               stack(self.velocities, st.velocities), stack(self.accelerations, st.accelerations),
-                               stack(self.accelerations_before, st.accelerations))
+        return JointTrajectory(
+            self.joint_names,
+            tt[order],
+            stack(self.positions, st.positions),
+            stack(self.velocities, st.velocities),
+            stack(self.accelerations, st.accelerations),
+            stack(self.accelerations_before, st.accelerations),
+        )
 
     @staticmethod
     def stack(parts: Sequence[tuple["JointTrajectory", float]], joint_names: Sequence[str]) -> "JointTrajectory":
@@ -377,7 +424,13 @@ class JointTrajectory:
         if not parts:
             raise TrajectoryError("nothing to concatenate")
         first = parts[0]
-        times, pos, vel, acc, before = [first.times], [first.positions], [first.velocities], [first.accelerations], [first.accelerations_before]
+        times, pos, vel, acc, before = (
+            [first.times],
+            [first.positions],
+            [first.velocities],
+            [first.accelerations],
+            [first.accelerations_before],
+        )
         end = first.end_time
         for i, part in enumerate(parts[1:], start=1):
             if part.joint_names != first.joint_names:
@@ -386,8 +439,10 @@ class JointTrajectory:
             gap_v = np.abs(part.velocities[0] - vel[-1][-1])
             if np.any(gap_p > atol) or np.any(gap_v > atol):
                 jj = int(np.argmax(np.maximum(gap_p, gap_v)))
-                raise TrajectoryError(f"part {i} does not start where part {i - 1} ends (joint {first.joint_names[jj]} "
-                                      f"jumps by {gap_p[jj]:.3g} in position, {gap_v[jj]:.3g} in velocity)")
+                raise TrajectoryError(
+                    f"part {i} does not start where part {i - 1} ends (joint {first.joint_names[jj]} "
+                    f"jumps by {gap_p[jj]:.3g} in position, {gap_v[jj]:.3g} in velocity)"
+                )
             if part.times.size == 1:  # a zero-length part: it continues, and adds nothing
                 continue
             shifted = part.starting_at(end)
@@ -399,5 +454,6 @@ class JointTrajectory:
             acc.append(shifted.accelerations[1:])
             before.append(shifted.accelerations_before[1:])
             end = shifted.end_time
-        return JointTrajectory(first.joint_names, np.concatenate(times), np.vstack(pos), np.vstack(vel),
-                               np.vstack(acc), np.vstack(before))
+        return JointTrajectory(
+            first.joint_names, np.concatenate(times), np.vstack(pos), np.vstack(vel), np.vstack(acc), np.vstack(before)
+        )

@@ -7,8 +7,9 @@ lift to the note-off and the hold reference are recorded. The release is measure
 short holds too: a key may linger under a finger lifting soon after a fast press, so a
 staccato note's lift must start earlier than a held one's. :meth:`PressModel.press_params`
 then picks the input whose press played closest to the velocity asked for, and reports
-that press's measured delays, so a performance's velocities and note times rest on
-simulated presses rather than on the networks' interpolation alone.
+that press's measured delays (:mod:`pianohand.press.calibration`), so a performance's
+velocities and note times rest on simulated presses rather than on the networks'
+interpolation alone.
 """
 
 from __future__ import annotations
@@ -16,13 +17,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
-import numpy as np
-
 from pianohand.hand.fingers import REFERENCE_KEYS, parse_finger
+from pianohand.press.collect import CollectSettings, PressAttempt, Presser, hover_settings
+from pianohand.press.model import PressModel
+from pianohand.press.profile import LIFT_TIME
+from pianohand.scene import build_scene
 
 HOLD = 0.6  # s a calibrated press holds its key before the lift (it must stay down)
 SHORT_HOLDS = (0.03, 0.15)  # s: shorter holds the release is measured after as well
-LIFT_TIME = 0.08  # s from the pressed waypoint back to the hover pose
 INPUT_STEP = 2  # MIDI velocity between calibrated MDN inputs
 
 
@@ -30,21 +32,28 @@ INPUT_STEP = 2  # MIDI velocity between calibrated MDN inputs
 class CalibrationSettings:
     step: int = INPUT_STEP
     hold: float = HOLD
-    lift: float = LIFT_TIME
+    lift_time: float = LIFT_TIME
     short_holds: tuple[float, ...] = SHORT_HOLDS
 
 
-def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: CalibrationSettings = CalibrationSettings(),
-              progress: Callable[[], None] | None = None) -> dict:
+def calibrate(
+    model: PressModel,
+    presser: Presser,
+    fingers: Sequence[str] | None = None,
+    settings: CalibrationSettings = CalibrationSettings(),
+    progress: Callable[[], None] | None = None,
+) -> dict:
     """Per finger: the MDN inputs tried, and for each the velocity played, the delay to
     the note-on, the delay from the lift to the note-off (NaN: no note or not held) and
     the hold reference of the press actuators, measured over the finger's white reference
     key; and the release after each of ``settings.short_holds`` (NaN: the key did not stay
     down). Returned as plain lists for the model file."""
-    from pianohand.press.collect import PressAttempt
-
-    out = {"hold": settings.hold, "lift": settings.lift, "short_holds": [float(h) for h in settings.short_holds],
-           "fingers": {}}
+    out = {
+        "hold": settings.hold,
+        "lift": settings.lift_time,
+        "short_holds": [float(h) for h in settings.short_holds],
+        "fingers": {},
+    }
     for code in fingers or model.fingers:
         f = parse_finger(code)
         lo, hi = model.velocity_range(f.code, calibrated=False)
@@ -57,9 +66,10 @@ def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: Ca
             p = model.press_params(f.code, v, calibrated=False)
             attempt = PressAttempt(0, f.code, key, p.j2, p.j3, p.j4, p.time_from_start)
             first = presser.press(attempt)
-            a, release, held_at = presser.press_cycle(attempt, settings.hold, settings.lift, first)
-            rows["release_short"].append([float(presser.press_cycle(attempt, h, settings.lift, first)[1])
-                                          for h in settings.short_holds])
+            a, release, held_at = presser.press_cycle(attempt, settings.hold, settings.lift_time, first)
+            rows["release_short"].append(
+                [float(presser.press_cycle(attempt, h, settings.lift_time, first)[1]) for h in settings.short_holds]
+            )
             rows["input"].append(int(v))
             rows["played"].append(int(a.velocity))
             rows["delay"].append(float(a.duration_to_signal))
@@ -71,73 +81,15 @@ def calibrate(model, presser, fingers: Sequence[str] | None = None, settings: Ca
     return out
 
 
-def usable(rows: dict) -> np.ndarray:
-    """Which calibrated presses a performance may use: they sounded and released after
-    the long hold and after every short one."""
-    ok = (np.asarray(rows["played"]) > 0) & np.isfinite(rows["delay"]) & np.isfinite(rows["release"])
-    if rows.get("release_short"):
-        ok &= np.isfinite(np.asarray(rows["release_short"], dtype=float)).all(axis=1)
-    return ok
-
-
-def choose(calibration: dict, finger: str, velocity: float) -> int | None:
-    """Index of the usable calibrated input whose press played closest to ``velocity``
-    (ties to the input nearest ``velocity``), or None."""
-    rows = calibration["fingers"].get(finger)
-    if not rows:
-        return None
-    ok = usable(rows)
-    if not ok.any():
-        return None
-    played = np.asarray(rows["played"], dtype=float)
-    err = np.where(ok, np.abs(played - velocity), np.inf)
-    best = np.flatnonzero(err == err.min())
-    inputs = np.asarray(rows["input"], dtype=float)
-    return int(best[np.argmin(np.abs(inputs[best] - velocity))])
-
-
-def played_range(calibration: dict, finger: str) -> tuple[int, int] | None:
-    rows = calibration["fingers"].get(finger)
-    if not rows:
-        return None
-    played = np.asarray(rows["played"])[usable(rows)]
-    return (int(played.min()), int(played.max())) if played.size else None
-
-
-def releases(calibration: dict, finger: str, k: int) -> tuple[tuple[float, float], ...]:
-    """(hold, release) pairs of calibrated press ``k``, by rising hold (s)."""
-    rows = calibration["fingers"][finger]
-    pairs = [(float(calibration["hold"]), float(rows["release"][k]))]
-    if rows.get("release_short"):
-        pairs += list(zip((float(h) for h in calibration["short_holds"]), (float(r) for r in rows["release_short"][k])))
-    return tuple(sorted(pairs))
-
-
-def calibrate_contents(contents: dict, settings: CalibrationSettings = CalibrationSettings(),
-                       progress: Callable[[], None] | None = None) -> dict:
+def calibrate_contents(
+    contents: dict, settings: CalibrationSettings = CalibrationSettings(), progress: Callable[[], None] | None = None
+) -> dict:
     """A model file's contents with a ``calibration`` measured in the scene its data was
     collected in (hand, keyboard and hover pose from the collection's header)."""
-    from pianohand.press.collect import CollectSettings, Presser, hover_settings
-    from pianohand.press.model import PressModel
-    from pianohand.scene import build_scene
-
     head = contents.get("data_header", {})
-    collect = CollectSettings(hand=head.get("hand", "builtin"), keyboard=head.get("keyboard", "53-72"),
-                              **hover_settings(head))
+    collect = CollectSettings(
+        hand=head.get("hand", "builtin"), keyboard=head.get("keyboard", "53-72"), **hover_settings(head)
+    )
     presser = Presser(build_scene(keyboard=collect.keyboard, hand=collect.hand), collect)
     model = PressModel({k: v for k, v in contents.items() if k != "calibration"})
     return {**contents, "calibration": calibrate(model, presser, settings=settings, progress=progress)}
-
-
-def calibration_summary(calibration: dict) -> dict[str, dict[str, float]]:
-    """Per finger: the range played, and the mean |played − asked| of the presses chosen
-    for every velocity in that range."""
-    out = {}
-    for code, rows in calibration["fingers"].items():
-        r = played_range(calibration, code)
-        if r is None:
-            continue
-        played = np.asarray(rows["played"], dtype=float)
-        errs = [abs(played[choose(calibration, code, v)] - v) for v in range(r[0], r[1] + 1)]
-        out[code] = {"low": r[0], "high": r[1], "mae": float(np.mean(errs))}
-    return out

@@ -20,19 +20,22 @@ from __future__ import annotations
 
 import csv
 import math
+import multiprocessing
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Callable, Iterator, Sequence
 
 import mujoco
 import numpy as np
 
-from pianohand import __version__
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import REFERENCE_KEYS, Finger, parse_finger
-from pianohand.motion.quintic import smoothstep5
+from pianohand.ik import HandIK, HoverSpec
+from pianohand.ik.poses import PressPoses
+from pianohand.press.profile import FREEZE_AFTER, HOLD_EASE, ease_phase, hold_reference, lift_phase, press_phase
 from pianohand.scene import Scene, build_scene
 from pianohand.sim import Simulator
+from pianohand.version import __version__
 
 COLUMNS = ("attempt", "finger", "key", "j2", "j3", "j4", "time_from_start", "velocity", "duration_to_signal", "others")
 HOLD_AFTER = 0.15  # s simulated after the waypoint is reached, for a late note-on
@@ -40,17 +43,6 @@ CHUNK = 0.1  # s simulated between checks for the target's note-on
 CONTROL_DT = 0.002
 #: Collection settings that place the hover pose (a planner must hover as the data was collected).
 HOVER_FIELDS = ("height", "thumb_height", "white_depth", "black_depth")
-FREEZE_AFTER = 0.0  # s after the note-on that a played press's reference stops (later: it slides off)
-HOLD_EASE = 0.03  # s from the stopped press reference to the hold reference
-HOLD_PUSH = 0.1  # rad the hold reference lies beyond the press joints' position at the note-on
-
-
-def hold_reference(at_note_on: np.ndarray, hover: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """Press-actuator reference that holds a key down gently: where the joints were at the
-    note-on, HOLD_PUSH further along the press direction (hover → goal)."""
-    direction = np.asarray(goal, dtype=float) - np.asarray(hover, dtype=float)
-    norm = float(np.linalg.norm(direction))
-    return np.asarray(at_note_on, dtype=float) + (HOLD_PUSH * direction / norm if norm > 0 else 0.0)
 
 
 @dataclass(frozen=True)
@@ -88,10 +80,8 @@ class CollectSettings:
         if self.time_range[0] <= 0:
             raise ConfigError("time_from_start must be positive")
 
-    def hover_spec(self):
+    def hover_spec(self) -> HoverSpec:
         """The :class:`~pianohand.ik.HoverSpec` these presses hover by."""
-        from pianohand.ik import HoverSpec
-
         return HoverSpec(**{k: getattr(self, k) for k in HOVER_FIELDS})
 
     def header(self) -> dict[str, str]:
@@ -116,9 +106,18 @@ class PressAttempt:
     others: int = 0  # other keys that sounded
 
     def row(self) -> list:
-        return [self.attempt, self.finger, self.key, f"{self.j2:.6f}", f"{self.j3:.6f}", f"{self.j4:.6f}",
-                f"{self.time_from_start:.6f}", self.velocity,
-                "" if math.isnan(self.duration_to_signal) else f"{self.duration_to_signal:.6f}", self.others]
+        return [
+            self.attempt,
+            self.finger,
+            self.key,
+            f"{self.j2:.6f}",
+            f"{self.j3:.6f}",
+            f"{self.j4:.6f}",
+            f"{self.time_from_start:.6f}",
+            self.velocity,
+            "" if math.isnan(self.duration_to_signal) else f"{self.duration_to_signal:.6f}",
+            self.others,
+        ]
 
 
 def draw(settings: CollectSettings, attempt: int) -> PressAttempt:
@@ -126,8 +125,9 @@ def draw(settings: CollectSettings, attempt: int) -> PressAttempt:
     rng = np.random.default_rng([settings.seed, attempt])
     finger = settings.fingers[int(rng.integers(len(settings.fingers)))]
     key = int(settings.keys[int(rng.integers(len(settings.keys)))])
-    j2, j3, j4, t = (float(rng.uniform(*r)) for r in (settings.j2_range, settings.j3_range, settings.j4_range,
-                                                       settings.time_range))
+    j2, j3, j4, t = (
+        float(rng.uniform(*r)) for r in (settings.j2_range, settings.j3_range, settings.j4_range, settings.time_range)
+    )
     if parse_finger(finger).is_thumb:
         j2 = j3 = 0.0
     else:
@@ -144,9 +144,6 @@ class Presser:
     _states: dict = field(default_factory=dict, init=False)
 
     def __post_init__(self) -> None:
-        from pianohand.ik import HandIK
-        from pianohand.ik.poses import PressPoses
-
         self.ik = HandIK(self.scene, self.settings.hover_spec())
         self.poses = PressPoses(self.ik)
         self._state_size = mujoco.mj_stateSize(self.scene.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
@@ -155,7 +152,7 @@ class Presser:
     def hover_state(self, finger: Finger, key: int) -> tuple[np.ndarray, np.ndarray]:
         """Physics state and holding controls with ``finger`` hovering over ``key`` at rest."""
         if (finger, key) not in self._states:
-            q = self.poses.hover(finger, key)
+            q = self.poses.pose(finger, key)
             d = self.scene.make_data()
             self.ik.to_scene_qpos(q, d)
             mujoco.mj_forward(self.scene.model, d)
@@ -183,21 +180,22 @@ class Presser:
         return ctrl0, acts, goal
 
     @staticmethod
-    def _ramp(ctrl0: np.ndarray, acts: list[int], frm: np.ndarray, to: np.ndarray, T: float,
-              until: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Control-rate reference moving ``acts`` from ``frm`` to ``to`` along the quintic in
-        ``T``, cut off (and held) at ``until`` when given."""
-        end = T if until is None else min(until, T)
+    def _reference(
+        ctrl0: np.ndarray, acts: list[int], end: float, phase: Callable[[np.ndarray], np.ndarray]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Control-rate reference over ``end`` s: the holding controls ``ctrl0`` with the
+        press actuators ``acts`` at their hover values plus ``phase(times)``
+        (:mod:`pianohand.press.profile`)."""
         times = np.arange(0.0, end + CONTROL_DT / 2, CONTROL_DT)
         if times[-1] < end:
             times = np.append(times, end)
         ctrl = np.tile(ctrl0, (times.size, 1))
-        s = smoothstep5(times / T)
-        ctrl[:, acts] = frm + s[:, None] * (to - frm)
+        ctrl[:, acts] = ctrl0[acts] + phase(times)
         return times, ctrl
 
-    def press_cycle(self, attempt: PressAttempt, hold: float, lift: float, first: PressAttempt | None = None
-                    ) -> tuple[PressAttempt, float, np.ndarray]:
+    def press_cycle(
+        self, attempt: PressAttempt, hold: float, lift: float, first: PressAttempt | None = None
+    ) -> tuple[PressAttempt, float, np.ndarray]:
         """Press, hold, lift — as a performance plays a note. The press runs as in
         :meth:`press` until its note-on (found by a first :meth:`press`); the reference
         then eases in HOLD_EASE s to where the press joints are, pushed HOLD_PUSH further
@@ -212,30 +210,45 @@ class Presser:
             return first, float("nan"), np.zeros(0)
         ctrl0, acts, goal = self._start(attempt)
         T = attempt.time_from_start
+        hover = ctrl0[acts]
         sim = Simulator(self.scene, self.data)
         start = float(self.data.time)
-        times, ctrl = self._ramp(ctrl0, acts, ctrl0[acts], goal, T, until=first.duration_to_signal + FREEZE_AFTER)
+        stop = min(first.duration_to_signal + FREEZE_AFTER, T)
+        times, ctrl = self._reference(ctrl0, acts, stop, lambda t: press_phase(t, T, hover, goal))
         events = list(sim.track(times, ctrl).events)
-        held_at = hold_reference(self.data.actuator_length[acts], ctrl0[acts], goal)
-        times, ctrl = self._ramp(ctrl0, acts, ctrl[-1, acts], held_at, HOLD_EASE)
+        held_at = hold_reference(self.data.actuator_length[acts], hover, goal)
+        stopped = ctrl[-1, acts]
+        times, ctrl = self._reference(ctrl0, acts, HOLD_EASE, lambda t: ease_phase(t, hover, stopped, held_at))
         events += sim.track(times, ctrl, duration=HOLD_EASE + hold).events
         lift_start = float(self.data.time)
-        times, ctrl = self._ramp(ctrl0, acts, held_at, ctrl0[acts], lift)
+        times, ctrl = self._reference(ctrl0, acts, lift, lambda t: lift_phase(t, lift, hover, held_at))
         events += sim.track(times, ctrl, duration=lift + HOLD_AFTER).events
         mine = [e for e in events if e.note == attempt.key]
         others = len({e.note for e in events if e.on and e.note != attempt.key})
-        held = (len(mine) >= 2 and mine[0].on and not mine[1].on and mine[1].time >= lift_start
-                and not any(e.on for e in mine[1:]))
+        held = (
+            len(mine) >= 2
+            and mine[0].on
+            and not mine[1].on
+            and mine[1].time >= lift_start
+            and not any(e.on for e in mine[1:])
+        )
         if not held:
             return PressAttempt(**{**asdict(attempt), "others": others}), float("nan"), held_at
-        done = PressAttempt(**{**asdict(attempt), "velocity": int(mine[0].velocity),
-                               "duration_to_signal": float(mine[0].time - start), "others": others})
+        done = PressAttempt(
+            **{
+                **asdict(attempt),
+                "velocity": int(mine[0].velocity),
+                "duration_to_signal": float(mine[0].time - start),
+                "others": others,
+            }
+        )
         return done, float(mine[1].time - lift_start), held_at
 
     def press(self, attempt: PressAttempt) -> PressAttempt:
         """Simulate one attempt; the attempt with its velocity, delay and stray notes filled in."""
         ctrl0, acts, goal = self._start(attempt)
-        times, ctrl = self._ramp(ctrl0, acts, ctrl0[acts], goal, attempt.time_from_start)
+        T, hover = attempt.time_from_start, ctrl0[acts]
+        times, ctrl = self._reference(ctrl0, acts, T, lambda t: press_phase(t, T, hover, goal))
         sim = Simulator(self.scene, self.data)
         start = float(self.data.time)
         ons = []
@@ -251,10 +264,18 @@ class Presser:
         target = [e for e in ons if e.note == attempt.key]
         others = len({e.note for e in ons if e.note != attempt.key})
         if not target:
-            return PressAttempt(**{**asdict(attempt), "velocity": 0, "duration_to_signal": float("nan"), "others": others})
+            return PressAttempt(
+                **{**asdict(attempt), "velocity": 0, "duration_to_signal": float("nan"), "others": others}
+            )
         first = target[0]
-        return PressAttempt(**{**asdict(attempt), "velocity": int(first.velocity),
-                                "duration_to_signal": float(first.time - start), "others": others})
+        return PressAttempt(
+            **{
+                **asdict(attempt),
+                "velocity": int(first.velocity),
+                "duration_to_signal": float(first.time - start),
+                "others": others,
+            }
+        )
 
 
 def _worker(args: tuple) -> list[list]:
@@ -290,8 +311,9 @@ def existing_attempts(path: str | Path) -> set[int]:
         return {int(r[0]) for r in rows if r}
 
 
-def collect(path: str | Path, settings: CollectSettings, count: int, workers: int = 1, resume: bool = False,
-            chunk: int = 32) -> Iterator[int]:
+def collect(
+    path: str | Path, settings: CollectSettings, count: int, workers: int = 1, resume: bool = False, chunk: int = 32
+) -> Iterator[int]:
     """Append ``count`` attempts to the CSV at ``path``, yielding after each written row
     (for a progress bar). Rows are flushed as they are made, so an interruption loses at
     most the attempts in flight; ``resume`` continues a file made with the same settings.
@@ -311,8 +333,10 @@ def collect(path: str | Path, settings: CollectSettings, count: int, workers: in
         mine = settings.header()
         differ = [k for k in mine if k != "pianohand" and theirs.get(k) != mine[k]]
         if differ:
-            raise ConfigError(f"{path} was collected with other settings ({differ[0]}: {theirs.get(differ[0])!r} "
-                              f"vs {mine[differ[0]]!r}): resume with the same settings")
+            raise ConfigError(
+                f"{path} was collected with other settings ({differ[0]}: {theirs.get(differ[0])!r} "
+                f"vs {mine[differ[0]]!r}): resume with the same settings"
+            )
         done = existing_attempts(path)
     else:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -335,10 +359,8 @@ def collect(path: str | Path, settings: CollectSettings, count: int, workers: in
             for i in todo:
                 yield from emit([presser.press(draw(settings, i)).row()])
         else:
-            import multiprocessing as mp
-
-            batches = [(settings, todo[k:k + chunk]) for k in range(0, len(todo), chunk)]
-            ctx = mp.get_context("spawn")
+            batches = [(settings, todo[k : k + chunk]) for k in range(0, len(todo), chunk)]
+            ctx = multiprocessing.get_context("spawn")
             with ctx.Pool(workers) as pool:
                 for rows in pool.imap(_worker, batches):
                     yield from emit(rows)

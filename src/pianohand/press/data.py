@@ -87,7 +87,15 @@ def load_press_data(path: str | Path) -> PressData:
     if np.any(sounded & ~np.isfinite(arrays["duration_to_signal"])):
         k = int(np.flatnonzero(sounded & ~np.isfinite(arrays["duration_to_signal"]))[0]) + 1
         raise ConfigError(f"{path}: row {k} sounded but has no duration_to_signal; fix or remove it")
-    return PressData(header, arrays["finger"], arrays["key"].astype(int), arrays["j2"].astype(float),
-                     arrays["j3"].astype(float), arrays["j4"].astype(float), arrays["time_from_start"].astype(float),
-                     arrays["velocity"].astype(int), arrays["duration_to_signal"].astype(float),
-                     hashlib.sha256(raw).hexdigest())
+    return PressData(
+        header,
+        arrays["finger"],
+        arrays["key"].astype(int),
+        arrays["j2"].astype(float),
+        arrays["j3"].astype(float),
+        arrays["j4"].astype(float),
+        arrays["time_from_start"].astype(float),
+        arrays["velocity"].astype(int),
+        arrays["duration_to_signal"].astype(float),
+        hashlib.sha256(raw).hexdigest(),
+    )

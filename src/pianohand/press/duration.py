@@ -16,8 +16,9 @@ class DurationMLP(nn.Module):
         if n_in < 1 or hidden < 1:
             raise ConfigError("duration regressor sizes must be ≥ 1")
         self.n_in, self.hidden = n_in, hidden
-        self.net = nn.Sequential(nn.Linear(n_in, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(),
-                                 nn.Linear(hidden, 1))
+        self.net = nn.Sequential(
+            nn.Linear(n_in, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(), nn.Linear(hidden, 1)
+        )
 
     def config(self) -> dict:
         return {"n_in": self.n_in, "hidden": self.hidden}

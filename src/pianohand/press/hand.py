@@ -125,4 +125,4 @@ def contact_fraction(gap: float, depth: float) -> float:
 def time_for_speed(speed: float, gap: float, depth: float) -> float:
     """The descent time whose quintic moves at ``speed`` (m/s) when it has covered ``gap``."""
     tau = contact_fraction(gap, depth)
-    return depth * 30.0 * tau ** 2 * (1.0 - tau) ** 2 / max(speed, 1e-9)
+    return depth * 30.0 * tau**2 * (1.0 - tau) ** 2 / max(speed, 1e-9)

@@ -52,8 +52,13 @@ class MDN(nn.Module):
         self.sigma = nn.Linear(hidden, components * n_out)
 
     def config(self) -> dict:
-        return {"n_in": self.n_in, "n_out": self.n_out, "hidden": self.hidden,
-                "components": self.components, "layers": self.layers}
+        return {
+            "n_in": self.n_in,
+            "n_out": self.n_out,
+            "hidden": self.hidden,
+            "components": self.components,
+            "layers": self.layers,
+        }
 
     def forward(self, x: torch.Tensor) -> Mixture:
         h = self.body(x)

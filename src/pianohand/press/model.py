@@ -19,15 +19,17 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from pianohand import __version__
 from pianohand.errors import ConfigError
 from pianohand.fileio import atomic_open
 from pianohand.hand.fingers import FINGERS, parse_finger
 from pianohand.keyboard.layout import KeyDimensions
 from pianohand.keyboard.sensing import VelocitySensing
+from pianohand.press.calibration import choose, played_range, release_delays
 from pianohand.press.data import PressData
 from pianohand.press.duration import DurationMLP
 from pianohand.press.mdn import MDN, most_likely, nll
+from pianohand.press.params import PressParams
+from pianohand.version import __version__
 
 FORMAT = "pianohand-press-model"
 FORMAT_VERSION = 2  # 2: the duration regressor predicts delay / time_from_start
@@ -80,43 +82,22 @@ class FingerMetrics:
     duration_all_p95_ms: float = math.nan
 
 
-@dataclass(frozen=True)
-class PressParams:
-    """One press: joint targets (rad) reached ``time_from_start`` seconds after the command."""
-
-    finger: str
-    j2: float
-    j3: float
-    j4: float
-    time_from_start: float
-    velocity: int  # the velocity asked for, after clamping to the finger's range
-    clamped: bool
-    # From the model's calibration (NaN/0 without one): seconds from the command to the
-    # note-on, from the lift to the note-off, and the velocity this press played.
-    delay: float = math.nan
-    release: float = math.nan
-    expected_velocity: int = 0
-    hold: tuple[float, ...] = ()  # press-actuator reference that holds the key down (J3, J0 or J4)
-    releases: tuple[tuple[float, float], ...] = ()  # (hold s, release s) measured, by rising hold
-    lift: float = math.nan  # s the lift takes when not the calibration's (a hand press's)
-
-    def release_after(self, hold: float) -> float:
-        """Seconds from the lift to the note-off after the key was held ``hold`` s: the
-        calibration's releases interpolated (held longer or shorter than it measured: the
-        nearest); ``release`` without them."""
-        if not self.releases:
-            return self.release
-        h, r = zip(*self.releases)
-        return float(np.interp(hold, h, r))
-
-
 def _norm(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     m, s = a.mean(axis=0), a.std(axis=0)
     return m, np.where(s > 1e-9, s, 1.0)
 
 
-def _fit(model: torch.nn.Module, loss_fn, x: torch.Tensor, y: torch.Tensor, xv: torch.Tensor, yv: torch.Tensor,
-         st: TrainSettings, gen: torch.Generator, decay: bool = False) -> tuple[float, int]:
+def _fit(
+    model: torch.nn.Module,
+    loss_fn,
+    x: torch.Tensor,
+    y: torch.Tensor,
+    xv: torch.Tensor,
+    yv: torch.Tensor,
+    st: TrainSettings,
+    gen: torch.Generator,
+    decay: bool = False,
+) -> tuple[float, int]:
     """Adam with minibatches and early stopping on the validation loss; keeps the best
     weights. ``decay`` halves the learning rate when the validation loss stalls."""
     opt = torch.optim.Adam(model.parameters(), lr=st.lr)
@@ -125,7 +106,7 @@ def _fit(model: torch.nn.Module, loss_fn, x: torch.Tensor, y: torch.Tensor, xv: 
     for epoch in range(1, st.epochs + 1):
         perm = torch.randperm(x.shape[0], generator=gen)
         for k in range(0, x.shape[0], st.batch):
-            idx = perm[k:k + st.batch]
+            idx = perm[k : k + st.batch]
             opt.zero_grad()
             loss = loss_fn(model, x[idx], y[idx])
             loss.backward()
@@ -146,8 +127,9 @@ def _fit(model: torch.nn.Module, loss_fn, x: torch.Tensor, y: torch.Tensor, xv: 
     return best, epoch
 
 
-def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: list[str] | None = None
-          ) -> tuple[dict, list[FingerMetrics]]:
+def train(
+    data: PressData, settings: TrainSettings = TrainSettings(), fingers: list[str] | None = None
+) -> tuple[dict, list[FingerMetrics]]:
     """Train an MDN and a duration regressor per finger; the model-file contents and metrics."""
     torch.manual_seed(settings.seed)
     codes = [parse_finger(f).code for f in (fingers or sorted(set(data.finger), key=lambda c: parse_finger(c).number))]
@@ -157,8 +139,9 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         sounded = m & (data.velocity > 0)
         n = int(sounded.sum())
         if n < MIN_SOUNDED:
-            raise ConfigError(f"finger {code} has {n} sounded presses in the data; it needs at least {MIN_SOUNDED}: "
-                              "collect more")
+            raise ConfigError(
+                f"finger {code} has {n} sounded presses in the data; it needs at least {MIN_SOUNDED}: collect more"
+            )
         params = data.params(code)[(data.velocity[m] > 0)]
         vel = data.velocity[sounded].astype(float)[:, None]
         dur = data.duration[sounded]
@@ -170,7 +153,7 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         order = rng.permutation(n)
         n_test = max(8, int(round(settings.test * n)))
         n_val = max(8, int(round(settings.validation * n)))
-        test, val, tr = order[:n_test], order[n_test:n_test + n_val], order[n_test + n_val:]
+        test, val, tr = order[:n_test], order[n_test : n_test + n_val], order[n_test + n_val :]
         xm, xs = _norm(vel[tr])
         ym, ys = _norm(params[tr])
         dm, ds = _norm(frac[tr][:, None])
@@ -192,8 +175,17 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         for k in range(settings.duration_ensemble):
             torch.manual_seed(settings.seed * 104729 + 31 * parse_finger(code).number + k)
             net = DurationMLP(params.shape[1])
-            _fit(net, lambda mod, a, b: torch.nn.functional.huber_loss(mod(a), b, delta=HUBER_DELTA), Y[tr], D[tr],
-                 Y[val], D[val], settings, gen, decay=True)
+            _fit(
+                net,
+                lambda mod, a, b: torch.nn.functional.huber_loss(mod(a), b, delta=HUBER_DELTA),
+                Y[tr],
+                D[tr],
+                Y[val],
+                D[val],
+                settings,
+                gen,
+                decay=True,
+            )
             dur_nets.append(net.eval())
         # A forward model (parameters -> velocity) judges the MDN's presses on held-out targets.
         fwd = DurationMLP(params.shape[1])
@@ -207,21 +199,45 @@ def train(data: PressData, settings: TrainSettings = TrainSettings(), fingers: l
         err_all = np.abs(d_hat - dur[test]) * 1e3
         err_ms = err_all[above[test]]
         lo, hi = (int(round(v)) for v in np.percentile(vel[:, 0], [1, 99]))
-        metrics.append(FingerMetrics(code, int(m.sum()), n, (lo, hi), test_nll, float(np.mean(np.abs(v_hat - vel[test, 0]))),
-                                     float(np.median(err_ms)), float(np.percentile(err_ms, 95)), ep,
-                                     float(np.median(err_all)), float(np.percentile(err_all, 95))))
+        metrics.append(
+            FingerMetrics(
+                code,
+                int(m.sum()),
+                n,
+                (lo, hi),
+                test_nll,
+                float(np.mean(np.abs(v_hat - vel[test, 0]))),
+                float(np.median(err_ms)),
+                float(np.percentile(err_ms, 95)),
+                ep,
+                float(np.median(err_all)),
+                float(np.percentile(err_all, 95)),
+            )
+        )
         out_fingers[code] = {
             "params": ["j4", "time_from_start"] if parse_finger(code).is_thumb else ["j2", "j3", "time_from_start"],
-            "mdn_config": mdn.config(), "mdn_state": mdn.state_dict(),
-            "duration_config": dur_nets[0].config(), "duration_states": [net.state_dict() for net in dur_nets],
-            "x_norm": [float(xm[0]), float(xs[0])], "y_norm": [ym.tolist(), ys.tolist()],
-            "d_norm": [float(dm[0]), float(ds[0])], "velocity_range": [lo, hi], "rows": int(m.sum()), "sounded": n,
+            "mdn_config": mdn.config(),
+            "mdn_state": mdn.state_dict(),
+            "duration_config": dur_nets[0].config(),
+            "duration_states": [net.state_dict() for net in dur_nets],
+            "x_norm": [float(xm[0]), float(xs[0])],
+            "y_norm": [ym.tolist(), ys.tolist()],
+            "d_norm": [float(dm[0]), float(ds[0])],
+            "velocity_range": [lo, hi],
+            "rows": int(m.sum()),
+            "sounded": n,
         }
     contents = {
-        "format": FORMAT, "format_version": FORMAT_VERSION, "package": __version__,
-        "hand": data.header.get("hand", "builtin"), "keyboard": data.header.get("keyboard", "full"),
-        "key_model": key_model(), "data_sha256": data.sha256, "data_header": dict(data.header),
-        "train_settings": asdict(settings), "fingers": out_fingers,
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "package": __version__,
+        "hand": data.header.get("hand", "builtin"),
+        "keyboard": data.header.get("keyboard", "full"),
+        "key_model": key_model(),
+        "data_sha256": data.sha256,
+        "data_header": dict(data.header),
+        "train_settings": asdict(settings),
+        "fingers": out_fingers,
         "metrics": [asdict(mm) | {"velocity_range": list(mm.velocity_range)} for mm in metrics],
         "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
@@ -279,16 +295,20 @@ class PressModel:
                 contents = torch.load(path, map_location="cpu", weights_only=True)
         except Exception as exc:  # pickle errors, zip errors, refused globals
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise ConfigError(f"{path} is not a readable press model ({first[:120]}): retrain it with "
-                              "`pianohand train-mdn`") from None
+            raise ConfigError(
+                f"{path} is not a readable press model ({first[:120]}): retrain it with `pianohand train-mdn`"
+            ) from None
         if not isinstance(contents, dict) or contents.get("format") != FORMAT:
             raise ConfigError(f"{path} is not a pianohand press model")
         if contents.get("format_version") != FORMAT_VERSION:
-            raise ConfigError(f"{path} has model format {contents.get('format_version')}, this pianohand reads "
-                              f"{FORMAT_VERSION}: retrain it")
+            raise ConfigError(
+                f"{path} has model format {contents.get('format_version')}, this pianohand reads "
+                f"{FORMAT_VERSION}: retrain it"
+            )
         if hand is not None and contents.get("hand") != hand:
-            raise ConfigError(f"{path} was trained for the {contents.get('hand')!r} hand, not {hand!r}: "
-                              "train one for this hand")
+            raise ConfigError(
+                f"{path} was trained for the {contents.get('hand')!r} hand, not {hand!r}: train one for this hand"
+            )
         if contents.get("key_model") != key_model():
             raise ConfigError(f"{path} was trained on keys with other dimensions or sensing: retrain it for these keys")
         try:
@@ -328,8 +348,6 @@ class PressModel:
         without a calibration the 1st-99th percentile of the training data."""
         code, f = self._finger(finger)
         if calibrated and self.calibration:
-            from pianohand.press.calibrate import played_range
-
             r = played_range(self.calibration, code)
             if r is not None:
                 return r
@@ -363,22 +381,32 @@ class PressModel:
         extra = {}
         v_in = v
         if calibrated and self.calibration:
-            from pianohand.press.calibrate import choose, releases
-
             k = choose(self.calibration, code, v)
             if k is not None:
                 rows = self.calibration["fingers"][code]
                 v_in = float(rows["input"][k])
-                extra = {"delay": float(rows["delay"][k]), "release": float(rows["release"][k]),
-                         "expected_velocity": int(rows["played"][k]),
-                         "hold": tuple(float(x) for x in rows.get("hold", [()] * (k + 1))[k]),
-                         "releases": releases(self.calibration, code, k)}
+                extra = {
+                    "press_delay": float(rows["delay"][k]),
+                    "release_delay": float(rows["release"][k]),
+                    "expected_velocity": int(rows["played"][k]),
+                    "hold": tuple(float(x) for x in rows.get("hold", [()] * (k + 1))[k]),
+                    "release_delays": release_delays(self.calibration, code, k),
+                }
         p = self._most_likely(code, f, v_in)
-        return PressParams(code, float(p.get("j2", 0.0)), float(p.get("j3", 0.0)), float(p.get("j4", 0.0)),
-                           float(p["time_from_start"]), int(round(v)), v != velocity, **extra)
+        return PressParams(
+            code,
+            float(p.get("j2", 0.0)),
+            float(p.get("j3", 0.0)),
+            float(p.get("j4", 0.0)),
+            float(p["time_from_start"]),
+            int(round(v)),
+            v != velocity,
+            **extra,
+        )
 
-    def hit_delay(self, finger, params: PressParams) -> float:
-        """Seconds from the press command until the key sounds."""
+    def press_delay(self, finger, params: PressParams) -> float:
+        """The press delay its duration regressor predicts: seconds from the press's start
+        until the key sounds."""
         code, f = self._finger(finger)
         x = np.array([getattr(params, k) for k in f["params"]])
         ym, ys = (np.asarray(a) for a in f["y_norm"])
@@ -388,6 +416,11 @@ class PressModel:
         dm, ds = f["d_norm"]
         return float((d * ds + dm) * params.time_from_start)
 
+    def expected_delay(self, params: PressParams) -> float:
+        """The press delay of ``params``: the one measured (calibration or rehearsal) if
+        any, else the regressor's."""
+        return params.press_delay if math.isfinite(params.press_delay) else self.press_delay(params.finger, params)
+
 
 def default_model_path(hand: str = "builtin") -> Path:
     base = os.environ.get("PIANOHAND_MODELS")
@@ -395,5 +428,14 @@ def default_model_path(hand: str = "builtin") -> Path:
     return folder / f"press_{hand}.pt"
 
 
-__all__ = ["FINGERS", "FingerMetrics", "PressModel", "PressParams", "TrainSettings", "default_model_path",
-           "key_model", "save", "train"]
+__all__ = [
+    "FINGERS",
+    "FingerMetrics",
+    "PressModel",
+    "PressParams",
+    "TrainSettings",
+    "default_model_path",
+    "key_model",
+    "save",
+    "train",
+]

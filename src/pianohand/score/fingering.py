@@ -33,7 +33,7 @@ import numpy as np
 
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import REFERENCE_KEYS
-from pianohand.keyboard.notes import is_black, note_name
+from pianohand.keyboard.notes import is_black, note_name, white_ordinal
 from pianohand.score.score import Note, Score, Skip
 
 FINGERS = (1, 2, 3, 4, 5)
@@ -53,8 +53,6 @@ REPEAT_WINDOW = 0.5  # s
 
 def key_x(note: int) -> float:
     """Position along the keyboard in white-key widths (C4 = 35; black keys halfway)."""
-    from pianohand.keyboard.notes import white_ordinal
-
     if is_black(note):
         return white_ordinal(note - 1) + 0.5
     return float(white_ordinal(note))
@@ -232,8 +230,11 @@ def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], lis
         # Keep the outer voices (bass and melody); drop inner notes.
         inner = notes[1:-1]
         drop = set(id(n) for n in inner[: len(notes) - len(FINGERS)])
-        skipped += [Skip(n, f"chord of {len(chord)} notes: more notes than fingers", "more notes than fingers")
-                    for n in notes if id(n) in drop]
+        skipped += [
+            Skip(n, f"chord of {len(chord)} notes: more notes than fingers", "more notes than fingers")
+            for n in notes
+            if id(n) in drop
+        ]
         notes = [n for n in notes if id(n) not in drop]
     while notes and not len(states_of(tuple(notes))):
         if any(n.finger is not None for n in notes) and len(states_of(tuple(replace(n, finger=None) for n in notes))):
@@ -242,7 +243,12 @@ def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], lis
         if len(notes) == 1:  # a single note always fits some finger unless its given finger is impossible
             break
         span = notes[-1].pitch - notes[0].pitch
-        skipped.append(Skip(notes[1] if len(notes) > 2 else notes[0],
-                            f"chord spans {span} semitones: wider than this hand reaches", "span too wide"))
+        skipped.append(
+            Skip(
+                notes[1] if len(notes) > 2 else notes[0],
+                f"chord spans {span} semitones: wider than this hand reaches",
+                "span too wide",
+            )
+        )
         notes.remove(skipped[-1].note)
     return tuple(notes), skipped

@@ -14,9 +14,12 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Sequence
 
+import mido
 import numpy as np
+import pretty_midi
 
 from pianohand.errors import ConfigError
+from pianohand.hand.fingers import parse_finger
 from pianohand.keyboard.notes import note_name, parse_note
 
 #: The kinds of reason a note is skipped for.
@@ -99,9 +102,7 @@ class Score:
         return self.with_notes([replace(n, pitch=n.pitch + semitones) for n in self.notes])
 
 
-def _read_midi(path: Path):
-    import pretty_midi
-
+def _read_midi(path: Path) -> pretty_midi.PrettyMIDI:
     if not path.is_file():
         raise ConfigError(f"{path} does not exist: give a MIDI file (.mid)")
     raw = path.read_bytes()
@@ -122,8 +123,6 @@ def _channel_notes(path: Path, channel: int) -> list[Note]:
     """Notes of one MIDI channel (pretty_midi does not keep channels; mido does), in
     seconds through the file's tempo map. Channel 9 (drums in General MIDI) is allowed
     here: asking for it by number is deliberate."""
-    import mido
-
     open_: dict[int, tuple[float, int]] = {}
     notes, t = [], 0.0
     for msg in mido.MidiFile(str(path)):
@@ -149,29 +148,42 @@ def load_midi(path: str | Path, track: "int | str | None" = None, channel: int |
         if isinstance(track, int) or (isinstance(track, str) and track.isdigit()):
             k = int(track)
             if not 0 <= k < len(instruments):
-                raise ConfigError(f"{path} has {len(instruments)} non-drum track(s); track {k} does not exist "
-                                  f"(choose 0..{len(instruments) - 1})")
+                raise ConfigError(
+                    f"{path} has {len(instruments)} non-drum track(s); track {k} does not exist "
+                    f"(choose 0..{len(instruments) - 1})"
+                )
             instruments = [instruments[k]]
         else:
             if track not in names:
-                raise ConfigError(f"{path} has no track named {track!r} (it has {', '.join(map(repr, names)) or 'none'})")
+                raise ConfigError(
+                    f"{path} has no track named {track!r} (it has {', '.join(map(repr, names)) or 'none'})"
+                )
             instruments = [i for i in instruments if i.name == track]
     if channel is not None and not 0 <= channel <= 15:
         raise ConfigError(f"MIDI channel must be 0..15, got {channel}")
     if channel is not None:
         notes = _channel_notes(path, channel)
     else:
-        notes = [Note(float(n.start), float(n.end), int(n.pitch), int(n.velocity)) for inst in instruments
-                 for n in inst.notes]
+        notes = [
+            Note(float(n.start), float(n.end), int(n.pitch), int(n.velocity))
+            for inst in instruments
+            for n in inst.notes
+        ]
     if not notes:
-        raise ConfigError(f"{path} has no notes to play{' in that track' if track is not None else ''} "
-                          "(drum tracks are ignored)")
+        raise ConfigError(
+            f"{path} has no notes to play{' in that track' if track is not None else ''} (drum tracks are ignored)"
+        )
     times, tempi = pm.get_tempo_changes()
     if len(tempi) == 0:
         times, tempi = np.zeros(1), np.array([120.0])
     notes = [n for n in notes if n.offset > n.onset]
-    return Score(tuple(notes), name=path.stem, tempo_times=tuple(float(t) for t in times),
-                 tempi=tuple(float(t) for t in tempi), source=str(path))
+    return Score(
+        tuple(notes),
+        name=path.stem,
+        tempo_times=tuple(float(t) for t in times),
+        tempi=tuple(float(t) for t in tempi),
+        source=str(path),
+    )
 
 
 def fit_to_range(score: Score, low: int, high: int, fit: bool = False) -> Score:
@@ -179,8 +191,9 @@ def fit_to_range(score: Score, low: int, high: int, fit: bool = False) -> Score:
     score by the octaves that put the most notes inside."""
     if fit and score.notes:
         pitches = np.array([n.pitch for n in score.notes])
-        best = max(range(-6, 7), key=lambda k: (int(np.sum((pitches + 12 * k >= low) & (pitches + 12 * k <= high))),
-                                                -abs(k)))
+        best = max(
+            range(-6, 7), key=lambda k: (int(np.sum((pitches + 12 * k >= low) & (pitches + 12 * k <= high))), -abs(k))
+        )
         if best:
             score = score.transposed(12 * best)
     keep, skip = [], []
@@ -189,8 +202,9 @@ def fit_to_range(score: Score, low: int, high: int, fit: bool = False) -> Score:
             keep.append(n)
         else:
             name = note_name(n.pitch) if 0 <= n.pitch <= 127 else str(n.pitch)
-            skip.append(Skip(n, f"{name} is outside the keyboard ({note_name(low)}-{note_name(high)})",
-                             "outside the keyboard"))
+            skip.append(
+                Skip(n, f"{name} is outside the keyboard ({note_name(low)}-{note_name(high)})", "outside the keyboard")
+            )
     return score.with_notes(keep, skip)
 
 
@@ -205,8 +219,10 @@ def read_fingering(path: str | Path, score: Score) -> Score:
         if not parts or parts[0].startswith("//") or parts[0].startswith("#"):
             continue
         if len(parts) < 8:
-            raise ConfigError(f"{path}:{k}: a fingering line needs 8 fields (id onset offset pitch onvel offvel "
-                              f"channel finger), got {len(parts)}")
+            raise ConfigError(
+                f"{path}:{k}: a fingering line needs 8 fields (id onset offset pitch onvel offvel "
+                f"channel finger), got {len(parts)}"
+            )
         try:
             onset, pitch = float(parts[1]), parse_note(parts[3])
             finger = abs(int(parts[7].split("_")[0]))
@@ -242,8 +258,9 @@ class PressGoal:
             raise ConfigError("a PressGoal needs at least one target key")
         for name in ("fingers", "target_velocities", "press_time"):
             if len(getattr(self, name)) != n:
-                raise ConfigError(f"a PressGoal's {name} must list one value per target key ({n}), "
-                                  f"got {len(getattr(self, name))}")
+                raise ConfigError(
+                    f"a PressGoal's {name} must list one value per target key ({n}), got {len(getattr(self, name))}"
+                )
         if not (self.note_divisor > 0 and math.isfinite(self.note_divisor)):
             raise ConfigError(f"note_divisor must be positive, got {self.note_divisor}")
         if any(not 1 <= v <= 127 for v in self.target_velocities):
@@ -253,8 +270,6 @@ class PressGoal:
 
 
 def _finger_number(value) -> int:
-    from pianohand.hand.fingers import parse_finger
-
     return parse_finger(value).number
 
 
@@ -279,12 +294,16 @@ def load_press_goals(path: str | Path, tempo: float = 120.0) -> tuple[list[Press
             raise ConfigError(f"{path}: goal {k} is not an object")
         try:
             keys = tuple(parse_note(x) for x in g["target_keys"])
-            goals.append(PressGoal(
-                keys, tuple(_finger_number(f) for f in g["fingers"]),
-                tuple(int(v) for v in g.get("target_velocities", [64] * len(keys))),
-                tuple(float(t) for t in g["press_time"]),
-                tuple(_finger_number(f) for f in g.get("angled_fingers", [])),
-                float(g.get("note_divisor", 4))))
+            goals.append(
+                PressGoal(
+                    keys,
+                    tuple(_finger_number(f) for f in g["fingers"]),
+                    tuple(int(v) for v in g.get("target_velocities", [64] * len(keys))),
+                    tuple(float(t) for t in g["press_time"]),
+                    tuple(_finger_number(f) for f in g.get("angled_fingers", [])),
+                    float(g.get("note_divisor", 4)),
+                )
+            )
         except KeyError as exc:
             raise ConfigError(f"{path}: goal {k} lacks the field {exc.args[0]!r}") from None
         except (TypeError, ValueError) as exc:
@@ -300,8 +319,14 @@ def load_press_goals(path: str | Path, tempo: float = 120.0) -> tuple[list[Press
     return goals, Score(tuple(notes), name=path.stem, tempi=(float(tempo),), source=str(path))
 
 
-def load_score(path: str | Path, track: "int | str | None" = None, channel: int | None = None, transpose: int = 0,
-               fingering: "str | Path | None" = None, tempo: float = 120.0) -> Score:
+def load_score(
+    path: str | Path,
+    track: "int | str | None" = None,
+    channel: int | None = None,
+    transpose: int = 0,
+    fingering: "str | Path | None" = None,
+    tempo: float = 120.0,
+) -> Score:
     """A score from a MIDI file or a JSON list of PressGoals (``.json``, played at
     ``tempo`` BPM), transposed by ``transpose`` semitones. Fingers come from
     ``fingering`` or, when it exists, a PIG-style file beside the MIDI (``song.txt`` or

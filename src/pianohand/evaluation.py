@@ -11,6 +11,7 @@ import warnings
 from collections import Counter
 from dataclasses import asdict, dataclass, field
 
+import mir_eval
 import numpy as np
 
 from pianohand.plan import Plan
@@ -75,8 +76,6 @@ def _intervals(notes) -> tuple[np.ndarray, np.ndarray]:
 
 def note_scores(reference, estimate, onset_tolerance: float) -> NoteScores:
     """mir_eval's onset-only note precision, recall and F1 (offsets ignored)."""
-    import mir_eval
-
     ref_i, ref_p = _intervals(reference)
     est_i, est_p = _intervals(estimate)
     if not len(ref_i) and not len(est_i):
@@ -86,7 +85,8 @@ def note_scores(reference, estimate, onset_tolerance: float) -> NoteScores:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         p, r, f, _ = mir_eval.transcription.precision_recall_f1_overlap(
-            ref_i, ref_p, est_i, est_p, onset_tolerance=onset_tolerance, offset_ratio=None)
+            ref_i, ref_p, est_i, est_p, onset_tolerance=onset_tolerance, offset_ratio=None
+        )
     return NoteScores(float(p), float(r), float(f))
 
 
@@ -97,7 +97,7 @@ def frame_scores(reference, estimate, rate: float = FRAME_RATE) -> NoteScores:
     ref, est = np.zeros((n, 128), bool), np.zeros((n, 128), bool)
     for grid, notes in ((ref, reference), (est, estimate)):
         for on, off, pitch, _ in notes:
-            grid[int(round(on * rate)):int(round(off * rate)), pitch] = True
+            grid[int(round(on * rate)) : int(round(off * rate)), pitch] = True
     tp = int(np.sum(ref & est))
     p = tp / max(int(est.sum()), 1)
     r = tp / max(int(ref.sum()), 1)
@@ -113,8 +113,6 @@ def _stats_ms(values) -> dict:
 
 def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) -> Report:
     """Compare what the keyboard emitted with what the plan expected."""
-    import mir_eval
-
     reference = plan.expected()
     played = recording.notes_played()
     ref_i, ref_p = _intervals(reference)
@@ -123,8 +121,9 @@ def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) ->
     if len(ref_i) and len(est_i):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            pairs = mir_eval.transcription.match_notes(ref_i, ref_p, est_i, est_p,
-                                                       onset_tolerance=onset_tolerance, offset_ratio=None)
+            pairs = mir_eval.transcription.match_notes(
+                ref_i, ref_p, est_i, est_p, onset_tolerance=onset_tolerance, offset_ratio=None
+            )
         for ri, ei in sorted(pairs):
             matches.append((int(ri), int(ei), played[ei][0] - reference[ri][0], played[ei][3] - reference[ri][3]))
     onset_err = [m[2] for m in matches]
@@ -137,17 +136,24 @@ def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) ->
             by_bin[f"{lo}-{hi}"] = {"mae": float(np.mean(sel)), "n": len(sel)}
     kinds = Counter(s.kind for s in plan.skipped)
     return Report(
-        notes_planned=len(reference), notes_played=len(played),
+        notes_planned=len(reference),
+        notes_played=len(played),
         note_f1_50ms=note_scores(reference, played, onset_tolerance),
         note_f1_10ms=note_scores(reference, played, 0.01),
         frame_f1=frame_scores(reference, played),
-        onset_error_ms=_stats_ms(onset_err), offset_error_ms=_stats_ms(offset_err),
-        velocity_mae=float(np.mean(vel_err)) if vel_err else float("nan"), velocity_mae_by_bin=by_bin,
-        written_tempo=plan.written_tempo, played_tempo=plan.played_tempo, tempo_factor=plan.tempo_factor,
+        onset_error_ms=_stats_ms(onset_err),
+        offset_error_ms=_stats_ms(offset_err),
+        velocity_mae=float(np.mean(vel_err)) if vel_err else float("nan"),
+        velocity_mae_by_bin=by_bin,
+        written_tempo=plan.written_tempo,
+        played_tempo=plan.played_tempo,
+        tempo_factor=plan.tempo_factor,
         fastest_tempo=plan.written_tempo / plan.fastest_factor,
-        skipped=dict(kinds), skipped_notes=[{"onset": s.note.onset, "pitch": s.note.pitch, "reason": s.reason}
-                                            for s in plan.skipped],
-        adjustments=list(plan.adjustments), planning_seconds=plan.planning_seconds,
-        simulation_seconds=float(recording.info.get("wall", 0.0)), simulated_seconds=recording.duration,
+        skipped=dict(kinds),
+        skipped_notes=[{"onset": s.note.onset, "pitch": s.note.pitch, "reason": s.reason} for s in plan.skipped],
+        adjustments=[str(a) for a in plan.adjustments],
+        planning_seconds=plan.planning_seconds,
+        simulation_seconds=float(recording.info.get("wall", 0.0)),
+        simulated_seconds=recording.duration,
         matches=matches,
     )

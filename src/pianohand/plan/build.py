@@ -1,0 +1,73 @@
+"""One build of a piece: chords placed, moves between them, and what the hand needs in time."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from pianohand.errors import ConfigError
+from pianohand.plan.chords import chords_of, hand_positions, single_positions
+from pianohand.plan.durations import DEFAULT_RELEASE_DELAY
+from pianohand.plan.moves import Mover
+from pianohand.plan.placement import Placer
+from pianohand.plan.schedule import recovery
+from pianohand.plan.tempo import earliest, fastest_factor, requirements
+from pianohand.plan.types import Build, Chord
+from pianohand.press.model import PressModel
+from pianohand.score.score import Score
+
+
+class Builder:
+    """Builds pieces for one hand."""
+
+    def __init__(self, placer: Placer, mover: Mover, model: PressModel, lift_time: float):
+        self.placer = placer
+        self.mover = mover
+        self.model = model
+        self.lift_time = lift_time
+
+    def build(self, score: Score, by_position: bool, given: frozenset, rehearse: bool) -> Build:
+        """Every chord of the fingered ``score`` in its own pose, or — ``by_position`` — one
+        pose per hand position; ``given``: the notes whose finger the score gives."""
+        chords = chords_of(score)
+        runs = hand_positions(chords) if by_position else single_positions(chords)
+        placed = self.placer.place(chords, runs, given, rehearse, score.skipped)
+        if not placed.chords:
+            skipped = placed.skipped
+            raise ConfigError(f"{score.name}: no note can be played ({skipped[0].reason if skipped else 'no notes'})")
+        kept = self.moves(placed.chords)
+        params = placed.params
+        delays = np.array([self.model.expected_delay(p) for p in params])
+        release = np.array(
+            [p.release_delay if math.isfinite(p.release_delay) else DEFAULT_RELEASE_DELAY for p in params]
+        )
+        needs = requirements(kept, placed.notes, placed.note_chord, delays, recovery(params, release, self.lift_time))
+        return Build(
+            kept,
+            placed.notes,
+            placed.note_chord,
+            params,
+            delays,
+            release,
+            placed.skipped,
+            placed.adjustments,
+            by_position,
+            placed.untrained,
+            needs.need_by,
+            earliest(len(kept), needs.required, needs.pairs),
+            fastest_factor(needs.required, needs.written),
+        )
+
+    def moves(self, chords: list[Chord]) -> list[Chord]:
+        """``chords`` with the move into each pose from the one before (none where the
+        pose is the same); into and out of a hand press the hand goes over the keys."""
+        out = chords[:1]
+        for before, chord in zip(chords, chords[1:]):
+            if before.pose is chord.pose:
+                out.append(chord)
+                continue
+            over = chord.hand_press is not None or before.hand_press is not None
+            out.append(replace(chord, move=self.mover.move(before.pose, chord.pose, over)))
+        return out

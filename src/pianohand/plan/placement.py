@@ -1,0 +1,170 @@
+"""Placing chords: each chord's hover pose, held notes and press parameters, in order.
+
+Each chord of a hand position plays from the position's pose while the hand stands there,
+unless a finger the position does not hold as in its press pose can play from the chord's
+own pose in its press pose instead. Notes still sounding whose finger the chord leaves
+free stay down (legato). A chord with no pose is repaired or skipped with the reason; a
+chord off its press poses is rehearsed when asked (:mod:`pianohand.plan.repair`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from pianohand.keyboard.notes import note_name
+from pianohand.plan.chords import HandPosition
+from pianohand.plan.poses import PoseChoice, PoseChooser
+from pianohand.plan.repair import Repair, Repairs
+from pianohand.plan.types import Adjustment, Chord
+from pianohand.press.model import PressModel
+from pianohand.press.params import PressParams
+from pianohand.score.score import Note, Skip
+
+
+@dataclass(eq=False)
+class Placement:
+    """The chords kept (placed: pose, held notes, hand press; no moves yet), their notes
+    in order with each note's chord index and press parameters, the notes skipped, the
+    adjustments made, and how many chords stand off their press poses."""
+
+    chords: list[Chord] = field(default_factory=list)
+    notes: list[Note] = field(default_factory=list)
+    note_chord: list[int] = field(default_factory=list)
+    params: list[PressParams] = field(default_factory=list)
+    skipped: list[Skip] = field(default_factory=list)
+    adjustments: list[Adjustment] = field(default_factory=list)
+    untrained: int = 0
+    down: set[int] = field(default_factory=set)  # notes of the last chord, or held through it
+
+    @property
+    def previous(self) -> np.ndarray | None:
+        """The pose of the last chord kept."""
+        return self.chords[-1].pose if self.chords else None
+
+
+class Placer:
+    """Places the chords of one hand."""
+
+    def __init__(self, chooser: PoseChooser, repairs: Repairs, model: PressModel):
+        self.chooser = chooser
+        self.repairs = repairs
+        self.model = model
+
+    def place(
+        self, chords: list[Chord], runs: list[HandPosition], given: frozenset, rehearse: bool, skipped: tuple[Skip, ...]
+    ) -> Placement:
+        """Every chord placed in ``runs`` of hand positions; ``given``: (onset, pitch) of the
+        notes whose finger the score gives (never refingered)."""
+        out = Placement(skipped=list(skipped))
+        run_pose: dict[int, np.ndarray | None] = {}
+        for run in runs:
+            for j in range(run.first, run.end):
+                self._place(j, chords[j], run, run_pose, given, rehearse, out)
+        return out
+
+    def _place(
+        self,
+        j: int,
+        chord: Chord,
+        run: HandPosition,
+        run_pose: dict[int, np.ndarray | None],
+        given: frozenset,
+        rehearse: bool,
+        out: Placement,
+    ) -> None:
+        # Notes still sounding at this onset whose finger this chord leaves free stay down (legato).
+        held = {
+            out.notes[i].finger: i
+            for i in sorted(out.down)
+            if out.notes[i].offset > chord.onset + 1e-9 and out.notes[i].finger not in chord.fingers
+        }
+        angled = {n.finger for n in chord.notes if n.angled}
+        choice = self._choose(j, chord, run, run_pose, angled, out.previous, held)
+        free = not any((n.onset, n.pitch) in given for n in chord.notes)
+        repair = None
+        if not choice.found and not choice.held and len(chord.notes) > 1 and free:
+            repair = self.repairs.unreachable(chord, len(out.chords), choice.reason, angled, out.previous, rehearse)
+        if not choice.found and repair is None:
+            out.skipped += [
+                Skip(n, f"{note_name(n.pitch)} with finger {n.finger}: unreachable ({choice.reason})", "unreachable")
+                for n in chord.notes
+            ]
+            return
+        held = choice.held
+        if repair is None:
+            repair = Repair(chord.notes, choice.pose, None)
+        untrained = not all(self.chooser.in_press_pose(repair.pose, n) for n in repair.notes)
+        out.untrained += untrained
+        out.adjustments += repair.adjustments
+        if repair.params is None:
+            params = [self.model.press_params(n.finger, n.velocity) for n in repair.notes]
+            repair = replace(repair, params=tuple(params))
+            if rehearse and untrained:
+                # The chord's own pose (not a hand position's) and nothing held: the hand
+                # may press it; and with no finger given, another fingering may be tried.
+                alone = not held and (run_pose[run.first] is not repair.pose or run.end == run.first + 1)
+                repair = self.repairs.rehearsed(
+                    replace(chord, notes=repair.notes),
+                    len(out.chords),
+                    repair.pose,
+                    params,
+                    angled,
+                    out.previous,
+                    [out.notes[i].pitch for i in held.values()],
+                    alone and free,
+                    alone,
+                )
+                out.adjustments += repair.adjustments
+        self._keep(chord, repair, held, out)
+
+    def _choose(
+        self,
+        j: int,
+        chord: Chord,
+        run: HandPosition,
+        run_pose: dict[int, np.ndarray | None],
+        angled: set[int],
+        previous: np.ndarray | None,
+        held: dict[int, int],
+    ) -> PoseChoice:
+        """The chord's pose: its hand position's while the hand stands there, else its own."""
+        own = {n.finger: n.pitch for n in chord.notes}
+        if run.first not in run_pose:
+            # One pose for the whole run: the hand stays, the fingers press.
+            first = self.chooser.choose(run.keys, angled, previous, held)
+            held = first.held
+            run_pose[run.first] = first.pose
+        shared = run_pose[run.first]
+        if shared is not None and (previous is None or j == run.first or previous is shared):
+            if not all(self.chooser.in_press_pose(shared, n) for n in chord.notes):
+                # A finger the position does not stand in its press pose: the chord's own
+                # pose instead, when that one does.
+                mine = self.chooser.choose(own, angled, previous, held)
+                if mine.found and all(self.chooser.in_press_pose(mine.pose, n) for n in chord.notes):
+                    return mine
+            return PoseChoice(shared, held=held)
+        return self.chooser.choose(own, angled, previous, held)
+
+    def _keep(self, chord: Chord, repair: Repair, held: dict[int, int], out: Placement) -> None:
+        index = len(out.chords)
+        for n, p in zip(repair.notes, repair.params):
+            if p.clamped:
+                out.adjustments.append(
+                    Adjustment(
+                        "velocity",
+                        index,
+                        f"{note_name(n.pitch)} at {n.onset:.2f} s: velocity {n.velocity} is outside "
+                        f"finger {n.finger}'s range, played at {p.velocity}",
+                        n,
+                    )
+                )
+            out.notes.append(n)
+            out.note_chord.append(index)
+            out.params.append(p)
+        placed = replace(
+            chord, notes=repair.notes, pose=repair.pose, held=tuple(sorted(held.values())), hand_press=repair.hand_press
+        )
+        out.down = set(placed.held) | set(range(len(out.notes) - len(placed.notes), len(out.notes)))
+        out.chords.append(placed)

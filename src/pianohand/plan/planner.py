@@ -1,0 +1,164 @@
+"""The planner: a fingered score through every stage to one joint reference.
+
+Stages, in order: chords and hand positions (:mod:`~pianohand.plan.chords`), their poses
+(:mod:`~pianohand.plan.poses`, repaired or rehearsed where needed:
+:mod:`~pianohand.plan.placement`), the moves between them (:mod:`~pianohand.plan.moves`),
+what the hand needs in time and the tempo factor (:mod:`~pianohand.plan.tempo`), the notes'
+times (:mod:`~pianohand.plan.schedule`) and the sampled reference
+(:mod:`~pianohand.plan.reference`).
+
+Tempo: ``tempo="score"`` plays as written when the hand is fast enough, and otherwise slows
+the whole piece down just enough; ``"max"`` plays as fast as the hand can; a number plays at
+that many BPM if it can. ``strict`` fails instead of slowing down. Without ``scaling`` (the
+thesis' execution without trajectory scaling, Fig. 4.8 and 4.15), each chord is played as
+soon as the hand can after the one before, whatever the score's rhythm.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from pianohand.errors import ConfigError
+from pianohand.hand.limits import hand_joint_limits
+from pianohand.ik import HandIK, HoverSpec
+from pianohand.ik.poses import PressPoses
+from pianohand.plan.build import Builder
+from pianohand.plan.durations import CONTROL_RATE
+from pianohand.plan.hand_press import HandPresser
+from pianohand.plan.joints import ActuatorMap, JointMap
+from pianohand.plan.moves import Mover
+from pianohand.plan.placement import Placer
+from pianohand.plan.poses import PoseChooser
+from pianohand.plan.reference import Reference
+from pianohand.plan.rehearsal import Rehearser
+from pianohand.plan.repair import Repairs
+from pianohand.plan.schedule import early_releases, schedule
+from pianohand.plan.tempo import tempo_factor, tempo_mode
+from pianohand.plan.types import Build, Plan
+from pianohand.press.collect import hover_settings
+from pianohand.press.model import PressModel
+from pianohand.press.profile import LIFT_TIME
+from pianohand.scene import Scene
+from pianohand.score.fingering import Spans, assign_fingers
+from pianohand.score.score import Score, fit_to_range
+
+AUTO_REHEARSE = 32  # chords off their press poses up to which a piece is rehearsed by default
+
+
+class Planner:
+    """Plans performances for one scene and press model (poses, moves and rehearsals kept
+    across calls: plan many scores with one planner).
+
+    ``rehearse``: rehearse chords whose fingers do not all stand in their press poses —
+    True, False, or None: when a piece has at most AUTO_REHEARSE of them."""
+
+    def __init__(
+        self,
+        scene: Scene,
+        press_model: PressModel | None = None,
+        spans: Spans | None = None,
+        control_rate: float = CONTROL_RATE,
+        rehearse: bool | None = None,
+    ):
+        if control_rate <= 0:
+            raise ConfigError(f"control rate must be positive, got {control_rate}")
+        self.scene = scene
+        self.press = press_model or PressModel.default(scene.hand.model)
+        self.ik = HandIK(scene, HoverSpec(**hover_settings(self.press.contents.get("data_header", {}))))
+        self.poses = PressPoses(self.ik)
+        self.spans = spans or Spans.default(scene.hand.model)
+        self.control_rate = float(control_rate)
+        self.rehearse = rehearse
+        names = self.ik.joint_names
+        self.limits = hand_joint_limits(scene.hand.prefix, scene.hand.mount, names)
+        self.joints = JointMap.of(scene, names, self.ik.model.jnt_range)
+        self.actuators = ActuatorMap.of(scene, names)
+        self.lift_time = float((self.press.calibration or {}).get("lift", LIFT_TIME))
+        self.chooser = PoseChooser(self.ik, self.poses, self.joints)
+        self.mover = Mover(scene, self.ik, self.joints, self.limits)
+        self.reference = Reference(scene, self.ik, self.chooser, self.lift_time, self.control_rate)
+        self.rehearser = Rehearser(scene, self.reference, self.joints, self.actuators, self.press)
+        self.presser = HandPresser(
+            scene, self.ik, self.poses, self.rehearser, self.press, self.limits, self.joints, self.lift_time, self.spans
+        )
+        self.repairs = Repairs(self.chooser, self.rehearser, self.presser, self.press, self.spans)
+        self.builder = Builder(Placer(self.chooser, self.repairs, self.press), self.mover, self.press, self.lift_time)
+
+    def plan(self, score: Score, tempo: "str | float" = "score", strict: bool = False, scaling: bool = True) -> Plan:
+        """The plan for ``score`` (see the module doc for ``tempo``, ``strict`` and ``scaling``).
+
+        Every note is first planned from its finger's own press pose — the pose its press
+        model was learned and calibrated from, so velocities and note times are the
+        model's. When that is too slow for the tempo asked for (or for ``"max"``), the
+        piece is planned again in hand positions — one pose for each run of notes whose
+        fingers keep their keys, so the hand does not move between them — and that plan
+        is taken if it is faster. When rehearsal is automatic and the piece has few
+        chords off their press poses, both are built again, rehearsed: up to four builds."""
+        t0 = time.perf_counter()
+        kb = self.scene.keyboard
+        if not score.notes:
+            raise ConfigError(f"{score.name} has no notes to play")
+        mode, bpm = tempo_mode(tempo)
+        score = fit_to_range(score, kb.lowest, kb.highest)
+        given = frozenset((n.onset, n.pitch) for n in score.notes if n.finger is not None)
+        score = assign_fingers(score, self.spans)
+        want = None if mode == "max" else (1.0 if mode == "score" else score.tempo / bpm)
+        rehearsed = bool(self.rehearse)
+        built = self._fastest(score, want, given, rehearsed)
+        if self.rehearse is None and 0 < built.untrained <= AUTO_REHEARSE:
+            built, rehearsed = self._fastest(score, want, given, True), True
+        kept = built.chords
+        if scaling:
+            factor = tempo_factor(built.fastest, want, score.tempo, strict)
+            at = factor * np.array([c.onset for c in kept])
+        else:
+            mode, factor, at = "unscaled", 1.0, built.earliest
+            span = kept[-1].onset - kept[0].onset
+            if span > 1e-9:
+                factor = float(at[-1] - at[0]) / span  # the tempo it comes out at, for the report
+        planned = schedule(built, at, factor if scaling else 1.0, self.lift_time)
+        times, q = self.reference.sample(kept, planned)
+        return Plan(
+            joint_names=self.ik.joint_names,
+            times=times,
+            q=q,
+            ctrl=self.actuators.ctrl(q),
+            notes=tuple(planned),
+            skipped=tuple(built.skipped),
+            tempo_factor=factor,
+            written_tempo=score.tempo,
+            tempo_mode=mode,
+            fastest_factor=built.fastest,
+            planning_seconds=time.perf_counter() - t0,
+            adjustments=tuple(built.adjustments) + tuple(early_releases(planned)),
+            score_name=score.name,
+            hand_positions=built.hand_positions,
+            untrained_chords=built.untrained,
+            rehearsed=rehearsed,
+            hand_presses={k: c.hand_press for k, c in enumerate(kept) if c.hand_press is not None},
+        )
+
+    def _fastest(self, score: Score, want: float | None, given: frozenset, rehearse: bool) -> Build:
+        """The build of every note from its own press pose, or — when that is slower than
+        ``want`` — in hand positions if those are faster."""
+        built = self.builder.build(score, False, given, rehearse)
+        if want is None or built.fastest > want * (1 + 1e-9):
+            fast = self.builder.build(score, True, given, rehearse)
+            if fast.fastest < built.fastest:
+                built = fast
+        return built
+
+
+def plan_performance(
+    score: Score,
+    scene: Scene,
+    press_model: PressModel | None = None,
+    tempo: "str | float" = "score",
+    strict: bool = False,
+    scaling: bool = True,
+    rehearse: bool | None = None,
+) -> Plan:
+    """Plan ``score`` on ``scene`` (see :class:`Planner`)."""
+    return Planner(scene, press_model, rehearse=rehearse).plan(score, tempo=tempo, strict=strict, scaling=scaling)

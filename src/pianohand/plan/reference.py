@@ -1,0 +1,151 @@
+"""Sampling the joint reference: poses, moves and presses at the control rate.
+
+The hand holds each chord's pose and moves into the next one so that the move ends SETTLE
+before that chord's first press. Presses go on top, as offsets from the pose: a hand press
+lowers the mount and flexes the fingers a little (:mod:`pianohand.press.hand`); a finger
+press follows its press profile (:mod:`pianohand.press.profile`), moving its joints as it
+did from its own press pose. A finger spread sideways in another pose sweeps its tip along
+the keyboard as it flexes; its abduction (J4) then follows the press, so that the tip moves
+along the keyboard as far as from its own press pose. Every sample is touched a bounded
+number of times, so the cost grows with the piece's length.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pianohand.ik import HandIK
+from pianohand.ik.poses import PressPoses
+from pianohand.plan.durations import SETTLE, TAIL
+from pianohand.plan.joints import JointMap, joints_of
+from pianohand.plan.poses import PoseChooser
+from pianohand.plan.types import Chord, PlannedNote
+from pianohand.press import hand
+from pianohand.press.profile import PressTimes
+from pianohand.scene import Scene
+from pianohand.score.score import Note
+
+
+def poses_and_moves(chords: list[Chord], planned: list[PlannedNote], times: np.ndarray) -> np.ndarray:
+    """Each pose held, and the move into it ending SETTLE before its chord's first
+    press; where a later move begins before an earlier one is done, the later one."""
+    q = np.tile(chords[0].pose, (times.size, 1))
+    starts: dict[int, float] = {}
+    for p in planned:
+        starts[p.chord] = min(starts.get(p.chord, math.inf), p.press_start)
+    moving = [k for k in range(1, len(chords)) if chords[k].move is not None]
+    if not moving:
+        return q
+    ends = [starts[k] - SETTLE for k in moving]
+    begins = [e - chords[k].move.duration for k, e in zip(moving, ends)]
+    first, arrive = np.searchsorted(times, begins), np.searchsorted(times, ends)
+    # Each sample follows the last move begun by then: a move's samples run until a later one begins.
+    until = np.minimum.accumulate(np.append(first, times.size)[::-1])[::-1][1:]
+    for k, lo, hi, stop, begin in zip(moving, first, until, arrive, begins):
+        if lo >= hi:
+            continue
+        cut = min(stop, hi)
+        if cut > lo:
+            q[lo:cut] = chords[k].move.sample(times[lo:cut] - begin).positions
+        q[cut:hi] = chords[k].pose
+    return q
+
+
+class Reference:
+    """Samples the joint reference of planned chords for one hand."""
+
+    def __init__(self, scene: Scene, ik: HandIK, chooser: PoseChooser, lift_time: float, control_rate: float):
+        self.scene = scene
+        self.ik = ik
+        self.chooser = chooser
+        self.poses: PressPoses = chooser.poses
+        self.joints: JointMap = chooser.joints
+        self.lift_time = lift_time
+        self.control_rate = control_rate
+
+    def sample(self, chords: list[Chord], planned: list[PlannedNote]) -> tuple[np.ndarray, np.ndarray]:
+        """Sample times (from 0 to TAIL after the last lift) and joint references (T, nq)."""
+        end = max(p.offset for p in planned) + self.lift_time + TAIL
+        dt = 1.0 / self.control_rate
+        times = np.arange(0.0, end + dt / 2, dt)
+        q = poses_and_moves(chords, planned, times)
+        by_chord: dict[int, list[PlannedNote]] = {}
+        for p in planned:
+            by_chord.setdefault(p.chord, []).append(p)
+        for k, c in enumerate(chords):
+            if c.hand_press is not None:  # the mount presses: every note of the chord at once
+                self._hand_press(c.hand_press, by_chord[k], times, q)
+        for p in planned:
+            if chords[p.chord].hand_press is None:
+                self._finger_press(p, chords[p.chord].pose, times, q)
+        return times, q
+
+    def _hand_press(self, press: hand.HandPress, mine: list[PlannedNote], times: np.ndarray, q: np.ndarray) -> None:
+        """The mount's descent, hold and lift, and each finger holding its key down,
+        flexing as its own press does (zero outside the press, so only its samples change)."""
+        start, release = min(p.press_start for p in mine), min(p.lift_start for p in mine)
+        window = slice(
+            int(np.searchsorted(times, min(start, release))),
+            int(np.searchsorted(times, release + press.lift, side="right")) + 1,
+        )
+        t = times[window]
+        q[window, self.joints.mount_z] -= hand.descent(t, press, start, release)
+        hold = hand.FLEX * hand.holding(t, press, start, release)
+        for p in mine:
+            idx = self.joints.press[p.note.finger]
+            own = self.poses.find(p.note.finger, p.note.pitch).q
+            if own is None:
+                continue
+            q[window, idx[0]] += np.sign(self.joints.press_goal(p.note.finger, p.params)[0] - own[idx[0]]) * hold
+
+    def _finger_press(self, p: PlannedNote, pose: np.ndarray, times: np.ndarray, q: np.ndarray) -> None:
+        """One finger's press on top of ``pose``, moving its joints as from its own press pose."""
+        f = p.note.finger
+        idx = list(self.joints.press[f])
+        base = pose[idx]
+        found = self.poses.find(f, p.note.pitch).q
+        own, has_own = (found[idx], True) if found is not None else (base, False)
+        goal = base + self.joints.press_goal(f, p.params) - own
+        timing = PressTimes.for_note(p.press_start, p.params.time_from_start, p.onset, p.lift_start, self.lift_time)
+        reached = timing.reached
+        frozen = base + reached * (goal - base)
+        held = base + joints_of(p.params.hold) - own if p.params.hold else frozen
+        if has_own and f != 1 and not self.chooser.in_press_pose(pose, p.note):
+            sweep = self.sweep(pose, p.note, idx, frozen, own + reached * (self.joints.press_goal(f, p.params) - own))
+            j4 = pose[self.joints.abduction[f]]
+            idx = idx + [self.joints.abduction[f]]
+            base, goal = np.append(base, j4), np.append(goal, j4 + sweep / max(reached, 1e-6))
+            frozen, held = np.append(frozen, j4 + sweep), np.append(held, j4 + sweep)
+        for rows, offsets in timing.segments(times, base, goal, frozen, held):
+            q[rows, idx] += offsets
+
+    def sweep(self, pose: np.ndarray, note: Note, idx: list[int], frozen: np.ndarray, own_frozen: np.ndarray) -> float:
+        """The change of ``note``'s finger abduction (J4) that makes its tip, pressed from
+        ``pose`` to its note-on (press joints at ``frozen``), as far along the keyboard
+        from where it hovered as the same press moves it from its own press pose (press
+        joints at ``own_frozen``); within the joint's range."""
+        along = self.scene.keyboard_pose.rotation()[:, 0]
+        f, j = note.finger, self.joints.abduction[note.finger]
+
+        def side(q: np.ndarray) -> float:
+            return float(self.ik.fingertip(q, f) @ along)
+
+        own_pose = self.poses.find(f, note.pitch).q
+        pressed_own = own_pose.copy()
+        pressed_own[idx] = own_frozen
+        want = side(pressed_own) - side(own_pose)
+        q = pose.copy()
+        q[idx] = frozen
+        start = side(pose)
+        lo, hi = self.joints.abduction_range[note.finger]
+        for _ in range(3):  # Newton steps on the tip's sideways offset
+            off = side(q) - start - want
+            dq = q.copy()
+            dq[j] += 1e-4
+            slope = (side(dq) - start - want - off) / 1e-4
+            if abs(slope) < 1e-6:
+                break
+            q[j] = min(max(q[j] - off / slope, lo), hi)
+        return float(q[j] - pose[j])

@@ -1,0 +1,84 @@
+"""When each note's press starts, sounds, lifts and ends (pure numpy).
+
+Each chord is played at its time; a note sounds at its chord's time plus its written
+offset within the chord, scaled by the tempo factor, and lasts its written duration scaled
+the same. Its press starts its press delay before the onset; its finger lifts the release
+delay before the offset, so that the note-off lands on it. A note whose finger (or hand)
+a later chord needs is released in time for that chord's move: its recovery (the lift, or
+the longest release delay measured when the key lingers) and SETTLE before the move.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pianohand.keyboard.notes import note_name
+from pianohand.plan.durations import LEAD_IN, MIN_HOLD, SETTLE
+from pianohand.plan.tempo import chord_press_delays
+from pianohand.plan.types import Adjustment, Build, PlannedNote
+from pianohand.press.params import PressParams
+from pianohand.press.profile import HOLD_EASE
+
+
+def recovery(params: list[PressParams], release_delays: np.ndarray, lift_time: float) -> np.ndarray:
+    """Per note, seconds from the start of its lift until its finger is back at its hover
+    pose and its key is up: the lift, or the longest release delay the calibration measured
+    when the key lingers longer (the finger lags its lifting reference)."""
+    longest = np.array([max((r for _, r in p.release_delays), default=rel) for p, rel in zip(params, release_delays)])
+    lift = np.array([p.lift_time if math.isfinite(p.lift_time) else lift_time for p in params])
+    return np.maximum(lift, np.maximum(release_delays, longest))
+
+
+def release_delay(params: PressParams, long_hold: float, sounding: float) -> float:
+    """The release delay of a note sounding ``sounding`` s: the hold (from the eased hold to
+    the lift) depends on the release delay, which depends on the hold — a few fixed-point
+    steps from the long hold's ``long_hold``."""
+    r = long_hold
+    for _ in range(3 if params.release_delays else 0):
+        r = params.release_delay_after(max(sounding - HOLD_EASE - r, 0.0))
+    return r
+
+
+def schedule(built: Build, at: np.ndarray, factor: float, lift_time: float) -> list[PlannedNote]:
+    """Every note of ``built`` at its chord's time ``at`` (relative), held ``factor`` times as
+    long as written, after the lead-in."""
+    chords, notes, note_chord, params = built.chords, built.notes, built.note_chord, built.params
+    delays, release_delays = built.delays, built.release_delays
+    origin = LEAD_IN + max(delays) - float(np.min(at))
+    lead = chord_press_delays(note_chord, delays, len(chords))
+    back = recovery(params, release_delays, lift_time)
+    planned = []
+    for i, n in enumerate(notes):
+        onset = origin + at[note_chord[i]] + factor * (n.onset - chords[note_chord[i]].onset)
+        offset = onset + factor * n.duration
+        shortened = 0.0
+        k = built.need_by[i]
+        if k is not None:
+            latest = origin + at[k] - lead[k] - chords[k].move_time - SETTLE - back[i] + release_delays[i]
+            if offset > latest:
+                shortened = offset - latest
+                offset = latest
+        # A note sounds at least MIN_HOLD, so its press has reached the key.
+        offset = max(offset, onset + MIN_HOLD)
+        lift = offset - release_delay(params[i], release_delays[i], offset - onset)
+        if k is not None:  # a longer release starts the lift sooner, never later than the next chord allows
+            lift = min(lift, latest - release_delays[i])
+        planned.append(PlannedNote(n, onset, offset, onset - delays[i], lift, params[i], note_chord[i], shortened))
+    return planned
+
+
+def early_releases(planned: list[PlannedNote]) -> list[Adjustment]:
+    """The notes released before their written offset to free their finger, for the report."""
+    return [
+        Adjustment(
+            "early release",
+            pn.chord,
+            f"{note_name(pn.note.pitch)} at {pn.note.onset:.2f} s released {pn.shortened * 1e3:.0f} ms early to "
+            f"free finger {pn.note.finger}",
+            pn.note,
+        )
+        for pn in planned
+        if pn.shortened > 1e-4
+    ]

@@ -1,0 +1,138 @@
+"""The records planning passes between its stages, and the plan it returns."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal, Mapping
+
+import numpy as np
+
+from pianohand.errors import PianohandError
+from pianohand.motion.trajectory import JointTrajectory
+from pianohand.press.hand import HandPress
+from pianohand.press.params import PressParams
+from pianohand.score.score import Note, Skip
+
+#: What an adjustment changed: another fingering, a hand press, a fault a rehearsal heard,
+#: a velocity outside the finger's range, a note released before its written offset.
+AdjustmentKind = Literal["refingered", "hand press", "rehearsal", "velocity", "early release"]
+
+
+class TempoError(PianohandError):
+    """The passage is too fast for the hand and ``strict`` forbids slowing down."""
+
+
+@dataclass(frozen=True)
+class Adjustment:
+    """Something the plan plays otherwise than written, and why (``message``, for a person)."""
+
+    kind: AdjustmentKind
+    chord: int  # index of the chord among the plan's chords
+    message: str
+    note: Note | None = None  # the note, where it concerns one
+
+    def __str__(self) -> str:
+        return self.message
+
+
+@dataclass(frozen=True, eq=False)
+class Chord:
+    """Notes whose onsets coincide, and — once placed — how the hand plays them: its hover
+    ``pose``, the earlier notes (indices) ``held`` down through it, the ``move`` into the
+    pose from the chord before, and the ``hand_press`` when the mount presses every note
+    at once instead of the fingers."""
+
+    notes: tuple[Note, ...]
+    onset: float  # written, s
+    pose: np.ndarray | None = None
+    held: tuple[int, ...] = ()
+    move: JointTrajectory | None = None
+    hand_press: HandPress | None = None
+
+    @property
+    def fingers(self) -> list[int]:
+        return [n.finger for n in self.notes]
+
+    @property
+    def move_time(self) -> float:
+        """Seconds the move into this chord's pose takes (0: the hand stays)."""
+        return self.move.duration if self.move is not None else 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class Build:
+    """A piece built in one way: the chords kept (placed, with their moves), their notes
+    with each note's chord index, press parameters, press delays and release delays, the
+    notes skipped and the adjustments, whether chords share hand positions, how many stand
+    off their press poses, each note's next chord that needs its finger (it must be
+    released before), the earliest chord times, and the fastest tempo factor."""
+
+    chords: list[Chord]
+    notes: list[Note]
+    note_chord: list[int]
+    params: list[PressParams]
+    delays: np.ndarray
+    release_delays: np.ndarray
+    skipped: list[Skip]
+    adjustments: list[Adjustment]
+    hand_positions: bool
+    untrained: int
+    need_by: list[int | None]
+    earliest: np.ndarray
+    fastest: float
+
+
+@dataclass(frozen=True)
+class PlannedNote:
+    """A note as it is to be played (plan time, seconds): its press starts at
+    ``press_start``, it sounds at ``onset``, its finger starts lifting at ``lift_start`` and
+    it ends at ``offset``."""
+
+    note: Note  # as written (with its finger)
+    onset: float
+    offset: float
+    press_start: float
+    lift_start: float
+    params: PressParams
+    chord: int
+    shortened: float = 0.0  # s cut from the written (scaled) duration to free the finger
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """Joint and actuator references at the control rate, and the notes they should play."""
+
+    joint_names: tuple[str, ...]
+    times: np.ndarray  # (T,)
+    q: np.ndarray  # (T, nq) kinematic-model joint references
+    ctrl: np.ndarray  # (T, nu) actuator references for the scene
+    notes: tuple[PlannedNote, ...]
+    skipped: tuple[Skip, ...]
+    tempo_factor: float  # λ: played durations / written durations
+    written_tempo: float  # BPM
+    tempo_mode: str
+    fastest_factor: float  # the smallest λ the hand allows
+    planning_seconds: float = 0.0
+    adjustments: tuple[Adjustment, ...] = ()
+    score_name: str = ""
+    hand_positions: bool = False  # chords share poses (hand positions) rather than each its own
+    untrained_chords: int = 0  # chords whose fingers do not all stand in their press poses
+    rehearsed: bool = False  # those chords were rehearsed
+    hand_presses: Mapping[int, HandPress] = field(default_factory=dict)  # chord index -> its hand press
+
+    @property
+    def played_tempo(self) -> float:
+        return self.written_tempo / self.tempo_factor
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1])
+
+    @property
+    def hand_pressed(self) -> int:
+        """How many chords the hand presses."""
+        return len(self.hand_presses)
+
+    def expected(self) -> list[tuple[float, float, int, int]]:
+        """(onset, offset, pitch, velocity) of every planned note."""
+        return [(n.onset, n.offset, n.note.pitch, n.note.velocity) for n in self.notes]
