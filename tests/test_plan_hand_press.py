@@ -78,7 +78,7 @@ def test_the_planner_plays_unpressable_chords_by_hand(planner):
     for chord, press in plan.hand_presses.items():
         mine = [pn for pn in hand_notes if pn.chord == chord]
         start, release = mine[0].press_start, mine[0].lift_start
-        holding = (plan.times > start + press.time) & (plan.times < release)
+        holding = (plan.times > start + press.descent_time) & (plan.times < release)
         before = plan.times[np.searchsorted(plan.times, start) - 1]
         assert holding.any()
         assert np.allclose(z[holding], z[plan.times == before][0] - press.hold, atol=1e-9)

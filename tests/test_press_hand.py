@@ -31,7 +31,7 @@ def test_descent_stays_between_hover_and_hold_and_returns(hold, extra, time, lif
     z = descent(t, p, start, release)
     assert np.all(z >= 0.0) and np.all(z <= hold + 1e-12)
     assert np.all(z[t < min(start, release)] == 0.0)
-    assert np.all(z[t >= release + lift] == 0.0)
+    assert np.all(z[t >= release + lift] <= 1e-15)  # back at the hover pose (but for the quintic's rounding)
     # Continuous: no step larger than the quintic's peak speed allows.
     peak = 1.875 * max(p.depth / time, hold / lift)
     assert np.max(np.abs(np.diff(z))) <= peak * DT * 1.01 + 1e-12
@@ -44,7 +44,7 @@ def test_descent_stays_between_hover_and_hold_and_returns(hold, extra, time, lif
     full = reached + hand.EASE + DT  # eased in: the whole flex until the release
     if full < release:
         assert np.all(w[(t >= full) & (t < release)] == 1.0)
-    assert np.all(w[t >= release + lift] == 0.0)
+    assert np.all(w[t >= release + lift] <= 1e-15)
 
 
 @settings(max_examples=60, deadline=None)

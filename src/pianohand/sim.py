@@ -229,8 +229,9 @@ class Simulator:
             self._check(float(t[-1]), d.qpos)
             angles = states[:, adr]
             events += self.sensor.feed(t, angles)
-            keep_t.append(t[::sample_every])
-            keep_q.append(angles[::sample_every])
+            # Copies: a view would keep the chunk's whole physics state alive (memory grows with it).
+            keep_t.append(t[::sample_every].copy())
+            keep_q.append(angles[::sample_every].copy())
             if frame_every:
                 steps = done + 1 + np.arange(n)
                 frames.append(states[steps % frame_every == 0, self._qpos0 : self._qpos0 + m.nq])

@@ -40,17 +40,19 @@ class Builder:
         kept = self.moves(placed.chords)
         params = placed.params
         delays = np.array([self.model.expected_delay(p) for p in params])
-        release = np.array(
+        release_delays = np.array(
             [p.release_delay if math.isfinite(p.release_delay) else DEFAULT_RELEASE_DELAY for p in params]
         )
-        needs = requirements(kept, placed.notes, placed.note_chord, delays, recovery(params, release, self.lift_time))
+        needs = requirements(
+            kept, placed.notes, placed.note_chord, delays, recovery(params, release_delays, self.lift_time)
+        )
         return Build(
             kept,
             placed.notes,
             placed.note_chord,
             params,
             delays,
-            release,
+            release_delays,
             placed.skipped,
             placed.adjustments,
             by_position,

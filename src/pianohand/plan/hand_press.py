@@ -194,7 +194,7 @@ class HandPresser:
                 break  # higher up only when it sounded, too softly, as fast as the mount allows
         if best is None:
             return None
-        _, r, release, press, pose = best
+        _, r, release_delay, press, pose = best
         delay = float(np.mean(r.press_delay))  # the chord's notes sound around the onset
         # The fingers' own velocity ranges do not bound the hand: the velocity asked for stands.
         return _Found(
@@ -207,12 +207,12 @@ class HandPresser:
                     velocity=n.velocity,
                     clamped=False,
                     press_delay=delay,
-                    release_delay=release,
+                    release_delay=release_delay,
                     release_delays=(),
                     hold=(),
                     expected_velocity=v,
-                    lift_time=press.lift,
-                    time_from_start=press.time,
+                    lift_time=press.lift_time,
+                    time_from_start=press.descent_time,
                 )
                 for n, p, v in zip(notes, params, r.velocity)
             ),
@@ -238,19 +238,19 @@ class HandPresser:
         press = self.press(notes, hand.time_for_speed(speed, height, depth), height)
         fastest = sounded = False
         for _ in range(HAND_SEARCH):
-            r, release = self.rehearser.hand_press(pose, notes, params, press, ignore)
-            if not all(v > 0 for v in r.velocity) or r.strays or r.doubled or not math.isfinite(release):
+            r, release_delay = self.rehearser.hand_press(pose, notes, params, press, ignore)
+            if not all(v > 0 for v in r.velocity) or r.strays or r.doubled or not math.isfinite(release_delay):
                 break
             sounded = True
             played = float(np.mean(r.velocity))
             if best is None or abs(played - want) < abs(best[0] - want):
-                best = (played, r, release, press, pose)
+                best = (played, r, release_delay, press, pose)
             if abs(played - want) <= HAND_VELOCITY_TOLERANCE:
                 break
             # Velocity is logarithmic in key speed: scale the time by the speed ratio.
             ratio = float(curve.speed(played) / curve.speed(want))
-            scaled = self.press(notes, press.time * ratio, height)
-            fastest = abs(scaled.time - press.time) < 1e-4
+            scaled = self.press(notes, press.descent_time * ratio, height)
+            fastest = abs(scaled.descent_time - press.descent_time) < 1e-4
             if fastest:
                 break  # at the mount's limits
             press = scaled

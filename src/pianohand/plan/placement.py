@@ -2,8 +2,8 @@
 
 Each chord of a hand position plays from the position's pose while the hand stands there,
 unless a finger the position does not hold as in its press pose can play from the chord's
-own pose in its press pose instead. Notes still sounding whose finger the chord leaves
-free stay down (legato). A chord with no pose is repaired or skipped with the reason; a
+own pose in its press pose instead. Notes still sounding whose finger the chord does not
+use stay down (legato). A chord with no pose is repaired or skipped with the reason; a
 chord off its press poses is rehearsed when asked (:mod:`pianohand.plan.repair`).
 """
 
@@ -74,7 +74,7 @@ class Placer:
         rehearse: bool,
         out: Placement,
     ) -> None:
-        # Notes still sounding at this onset whose finger this chord leaves free stay down (legato).
+        # Notes still sounding at this onset whose finger this chord does not use stay down (legato).
         held = {
             out.notes[i].finger: i
             for i in sorted(out.down)
@@ -82,9 +82,9 @@ class Placer:
         }
         angled = {n.finger for n in chord.notes if n.angled}
         choice = self._choose(j, chord, run, run_pose, angled, out.previous, held)
-        free = not any((n.onset, n.pitch) in given for n in chord.notes)
+        refingerable = not any((n.onset, n.pitch) in given for n in chord.notes)
         repair = None
-        if not choice.found and not choice.held and len(chord.notes) > 1 and free:
+        if not choice.found and not choice.held and len(chord.notes) > 1 and refingerable:
             repair = self.repairs.unreachable(chord, len(out.chords), choice.reason, angled, out.previous, rehearse)
         if not choice.found and repair is None:
             out.skipped += [
@@ -113,7 +113,7 @@ class Placer:
                     angled,
                     out.previous,
                     [out.notes[i].pitch for i in held.values()],
-                    alone and free,
+                    alone and refingerable,
                     alone,
                 )
                 out.adjustments += repair.adjustments

@@ -85,14 +85,14 @@ class Reference:
     def _hand_press(self, press: hand.HandPress, mine: list[PlannedNote], times: np.ndarray, q: np.ndarray) -> None:
         """The mount's descent, hold and lift, and each finger holding its key down,
         flexing as its own press does (zero outside the press, so only its samples change)."""
-        start, release = min(p.press_start for p in mine), min(p.lift_start for p in mine)
+        start, lift_start = min(p.press_start for p in mine), min(p.lift_start for p in mine)
         window = slice(
-            int(np.searchsorted(times, min(start, release))),
-            int(np.searchsorted(times, release + press.lift, side="right")) + 1,
+            int(np.searchsorted(times, min(start, lift_start))),
+            int(np.searchsorted(times, lift_start + press.lift_time, side="right")) + 1,
         )
         t = times[window]
-        q[window, self.joints.mount_z] -= hand.descent(t, press, start, release)
-        hold = hand.FLEX * hand.holding(t, press, start, release)
+        q[window, self.joints.mount_z] -= hand.descent(t, press, start, lift_start)
+        hold = hand.FLEX * hand.holding(t, press, start, lift_start)
         for p in mine:
             idx = self.joints.press[p.note.finger]
             own = self.poses.find(p.note.finger, p.note.pitch).q

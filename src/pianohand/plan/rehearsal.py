@@ -149,10 +149,10 @@ class Rehearser:
         start) and the release delay from the lift to the last note-off (NaN if a note never
         sounded, or its key came up before the lift)."""
         start = HAND_PRESS_LEAD_IN
-        lift = start + press.time + HAND_HOLD
+        lift = start + press.descent_time + HAND_HOLD
         planned = [PlannedNote(n, lift, lift, start, lift, p, 0) for n, p in zip(notes, params)]
         chord = Chord(tuple(notes), 0.0, pose=pose, hand_press=press)
-        _, rec = self._simulated(chord, planned, lift + press.lift + LISTEN, frames=False)
+        _, rec = self._simulated(chord, planned, lift + press.lift_time + LISTEN, frames=False)
         r = _heard(rec, notes, [start] * len(notes), ignore)
         off = []
         for n, d in zip(notes, r.press_delay):

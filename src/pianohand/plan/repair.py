@@ -1,7 +1,7 @@
 """Repairs of chords that do not play as planned: another fingering, a rehearsal's measured
 timing, or a hand press.
 
-A chord of free fingers with no pose at all in its fingering (a span the fingering's
+A chord whose fingers the score does not give, with no pose at all in its fingering (a span the fingering's
 estimate allowed and the IK does not) takes the cheapest other fingering that has one, or —
 when rehearsing — a hand press. A chord rehearsed off its press poses takes the press delays
 it showed and hold references made as calibration makes them; when it did not sound
@@ -70,7 +70,7 @@ class Repairs:
     def unreachable(
         self, chord: Chord, index: int, reason: str, angled: set[int], previous: np.ndarray | None, rehearse: bool
     ) -> Repair | None:
-        """For a chord of free fingers with no pose (``reason``): its pose in the cheapest
+        """For a chord whose fingers the score does not give, with no pose (``reason``): its pose in the cheapest
         other fingering that has one, or else — when rehearsing and no finger is angled —
         pressed by the hand; None if neither."""
         for combo, alt in refingerings(chord.notes, self.spans):

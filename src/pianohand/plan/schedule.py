@@ -47,7 +47,7 @@ def schedule(built: Build, at: np.ndarray, factor: float, lift_time: float) -> l
     chords, notes, note_chord, params = built.chords, built.notes, built.note_chord, built.params
     delays, release_delays = built.delays, built.release_delays
     origin = LEAD_IN + max(delays) - float(np.min(at))
-    lead = chord_press_delays(note_chord, delays, len(chords))
+    chord_delay = chord_press_delays(note_chord, delays, len(chords))
     back = recovery(params, release_delays, lift_time)
     planned = []
     for i, n in enumerate(notes):
@@ -56,7 +56,7 @@ def schedule(built: Build, at: np.ndarray, factor: float, lift_time: float) -> l
         shortened = 0.0
         k = built.need_by[i]
         if k is not None:
-            latest = origin + at[k] - lead[k] - chords[k].move_time - SETTLE - back[i] + release_delays[i]
+            latest = origin + at[k] - chord_delay[k] - chords[k].move_time - SETTLE - back[i] + release_delays[i]
             if offset > latest:
                 shortened = offset - latest
                 offset = latest

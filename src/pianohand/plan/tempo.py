@@ -53,9 +53,9 @@ def tempo_mode(tempo: "str | float") -> tuple[str, float | None]:
 
 def chord_press_delays(note_chord: list[int], delays: np.ndarray, n_chords: int) -> np.ndarray:
     """Per chord, the longest press delay among its notes: how early its first press starts."""
-    lead = np.zeros(n_chords)
-    np.maximum.at(lead, np.asarray(note_chord, dtype=int), delays)
-    return lead
+    chord_delay = np.zeros(n_chords)
+    np.maximum.at(chord_delay, np.asarray(note_chord, dtype=int), delays)
+    return chord_delay
 
 
 def requirements(
@@ -63,20 +63,20 @@ def requirements(
 ) -> Requirements:
     """The segments the hand needs (see the module doc), from the chords' moves and the
     notes' press delays and recovery times."""
-    lead = chord_press_delays(note_chord, delays, len(chords))
+    chord_delay = chord_press_delays(note_chord, delays, len(chords))
     onset = np.array([c.onset for c in chords])
     move = np.array([c.move_time for c in chords])
     required, written, pairs = [], [], []
     for k in range(1, len(chords)):
         # Without a move the fingers press independently; onsets stay MIN_IOI apart.
-        required.append(max(MIN_IOI, AFTER_HIT + move[k] + SETTLE + lead[k] if move[k] > 0 else 0.0))
+        required.append(max(MIN_IOI, AFTER_HIT + move[k] + SETTLE + chord_delay[k] if move[k] > 0 else 0.0))
         written.append(onset[k] - onset[k - 1])
         pairs.append((k - 1, k))
     need_by = _needed_by(chords, notes, note_chord, move)
     for i, k in enumerate(need_by):
         if k is not None:
             # The finger comes to rest at its hover pose (SETTLE) before it presses again.
-            required.append(MIN_HOLD + recovery[i] + move[k] + SETTLE + lead[k])
+            required.append(MIN_HOLD + recovery[i] + move[k] + SETTLE + chord_delay[k])
             written.append(onset[k] - notes[i].onset)
             pairs.append((note_chord[i], k))
     return Requirements(np.array(required), np.array(written), pairs, need_by)

@@ -60,13 +60,14 @@ _PEAK_ACCELERATION = 10.0 / math.sqrt(3.0)
 @dataclass(frozen=True)
 class HandPress:
     """One hand press: the mount descends along a quintic toward ``depth`` m below the hover
-    pose over ``time`` s, stays at ``hold`` m (PUSH beyond the keys' stops) once there, and
-    lifts back over ``lift`` s. The fingertips reach their keys ``contact`` m down."""
+    pose over ``descent_time`` s, stays at ``hold`` m (PUSH beyond the keys' stops) once
+    there, and lifts back over ``lift_time`` s. The fingertips reach their keys ``contact`` m
+    down."""
 
     depth: float
     hold: float
-    time: float
-    lift: float
+    descent_time: float
+    lift_time: float
     contact: float = 0.0
 
     def __post_init__(self) -> None:
@@ -74,7 +75,7 @@ class HandPress:
             raise ConfigError(f"a hand press holds above its waypoint: hold {self.hold} m, depth {self.depth} m")
         if not 0 <= self.contact <= self.hold:
             raise ConfigError(f"a hand press reaches the keys above its hold: contact {self.contact} m")
-        if self.time <= 0 or self.lift <= 0:
+        if self.descent_time <= 0 or self.lift_time <= 0:
             raise ConfigError("a hand press needs positive descent and lift times")
 
 
@@ -83,30 +84,32 @@ def shortest_time(distance: float, max_velocity: float, max_acceleration: float)
     return max(_PEAK_SPEED * distance / max_velocity, math.sqrt(_PEAK_ACCELERATION * distance / max_acceleration))
 
 
-def descent(times: np.ndarray, press: HandPress, start: float, release: float) -> np.ndarray:
+def descent(times: np.ndarray, press: HandPress, start: float, lift_start: float) -> np.ndarray:
     """How far below its hover pose (m, ≥ 0) the hand is held at ``times``: from ``start``
     along the quintic toward the waypoint, never past the hold (the keys' stops), and from
-    ``release`` lifted back to 0 along a quintic over ``press.lift``."""
+    ``lift_start`` lifted back to 0 along a quintic over ``press.lift_time``."""
     t = np.asarray(times, dtype=float)
 
     def pressed(u: np.ndarray) -> np.ndarray:
-        return np.minimum(press.depth * smoothstep5(np.clip((u - start) / press.time, 0.0, 1.0)), press.hold)
+        return np.minimum(press.depth * smoothstep5(np.clip((u - start) / press.descent_time, 0.0, 1.0)), press.hold)
 
     out = pressed(t)
-    up = t >= release
-    at_release = float(pressed(np.array([release]))[0])
-    out[up] = at_release * (1.0 - smoothstep5(np.clip((t[up] - release) / press.lift, 0.0, 1.0)))
+    up = t >= lift_start
+    at_lift = float(pressed(np.array([lift_start]))[0])
+    out[up] = at_lift * (1.0 - smoothstep5(np.clip((t[up] - lift_start) / press.lift_time, 0.0, 1.0)))
     return np.maximum(out, 0.0)  # the quintic's rounding at its end
 
 
-def holding(times: np.ndarray, press: HandPress, start: float, release: float) -> np.ndarray:
+def holding(times: np.ndarray, press: HandPress, start: float, lift_start: float) -> np.ndarray:
     """How much (0 to 1) of FLEX each finger adds to push its key down: from when the
-    descent reaches the keys (eased in over EASE) until ``release`` (eased out over the lift)."""
+    descent reaches the keys (eased in over EASE) until ``lift_start`` (eased out over the lift)."""
     t = np.asarray(times, dtype=float)
-    held = start + press.time * contact_fraction(press.contact, press.depth)
+    held = start + press.descent_time * contact_fraction(press.contact, press.depth)
     rise = smoothstep5(np.clip((t - held) / EASE, 0.0, 1.0))
-    at_release = float(smoothstep5(np.array(np.clip((release - held) / EASE, 0.0, 1.0))))
-    out = np.where(t < release, rise, at_release * (1.0 - smoothstep5(np.clip((t - release) / press.lift, 0.0, 1.0))))
+    at_lift = float(smoothstep5(np.array(np.clip((lift_start - held) / EASE, 0.0, 1.0))))
+    out = np.where(
+        t < lift_start, rise, at_lift * (1.0 - smoothstep5(np.clip((t - lift_start) / press.lift_time, 0.0, 1.0)))
+    )
     return np.clip(np.where(t < held, 0.0, out), 0.0, 1.0)  # (the quintic's rounding near 1)
 
 
