@@ -45,7 +45,7 @@ def schedule(built: Build, at: np.ndarray, factor: float, lift_time: float) -> l
     """Every note of ``built`` at its chord's time ``at`` (relative), held ``factor`` times as
     long as written, after the lead-in."""
     chords, notes, note_chord, params = built.chords, built.notes, built.note_chord, built.params
-    delays, release_delays = built.delays, built.release_delays
+    delays, release_delays = built.press_delays, built.release_delays
     origin = LEAD_IN + max(delays) - float(np.min(at))
     chord_delay = chord_press_delays(note_chord, delays, len(chords))
     back = recovery(params, release_delays, lift_time)

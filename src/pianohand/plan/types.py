@@ -71,7 +71,7 @@ class Build:
     notes: list[Note]
     note_chord: list[int]
     params: list[PressParams]
-    delays: np.ndarray
+    press_delays: np.ndarray
     release_delays: np.ndarray
     skipped: list[Skip]
     adjustments: list[Adjustment]
