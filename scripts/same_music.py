@@ -54,7 +54,7 @@ def save_arrays(path: Path, plan) -> None:
                 n.onset,
                 n.offset,
                 n.press_start,
-                getattr(n, "lift_start", getattr(n, "release_start", 0.0)),
+                n.lift_start,
                 n.note.pitch,
                 n.note.finger,
             ]

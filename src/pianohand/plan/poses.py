@@ -19,6 +19,7 @@ from pianohand.ik import HandIK
 from pianohand.ik.poses import PressPoses
 from pianohand.plan.joints import JointMap
 from pianohand.plan.memo import Memo
+from pianohand.press.params import PressParams
 from pianohand.score.score import Note
 
 COMPOSITE_TOLERANCE = 0.001  # m a fingertip of a composite hand pose may miss its hover point
@@ -36,6 +37,19 @@ class PoseChoice:
     @property
     def found(self) -> bool:
         return self.pose is not None
+
+
+@dataclass(frozen=True, eq=False)
+class Press:
+    """A finger's press from a pose, moving its press joints (``joints``) from where they are
+    (``hover``) as the same press moves them from the finger's press pose (``own``; the pose's
+    own values where it has none): toward ``goal``."""
+
+    joints: list[int]
+    hover: np.ndarray
+    own: np.ndarray
+    goal: np.ndarray
+    has_own: bool
 
 
 class PoseChooser:
@@ -113,6 +127,14 @@ class PoseChooser:
             if np.linalg.norm(self.ik.fingertip(q, f) - self.ik.target(f, key).point) > COMPOSITE_TOLERANCE:
                 return None
         return q
+
+    def press(self, pose: np.ndarray, note: Note, params: PressParams) -> Press:
+        """``note``'s press with ``params`` from ``pose``."""
+        idx = list(self.joints.press[note.finger])
+        hover = pose[idx]
+        found = self.poses.find(note.finger, note.pitch).q
+        own, has_own = (found[idx], True) if found is not None else (hover, False)
+        return Press(idx, hover, own, hover + self.joints.press_goal(note.finger, params) - own, has_own)
 
     def in_press_pose(self, pose: np.ndarray, note: Note) -> bool:
         """Whether ``note``'s finger stands in ``pose`` as in its press pose (every joint but

@@ -103,16 +103,13 @@ class Reference:
     def _finger_press(self, p: PlannedNote, pose: np.ndarray, times: np.ndarray, q: np.ndarray) -> None:
         """One finger's press on top of ``pose``, moving its joints as from its own press pose."""
         f = p.note.finger
-        idx = list(self.joints.press[f])
-        base = pose[idx]
-        found = self.poses.find(f, p.note.pitch).q
-        own, has_own = (found[idx], True) if found is not None else (base, False)
-        goal = base + self.joints.press_goal(f, p.params) - own
+        press = self.chooser.press(pose, p.note, p.params)
+        idx, base, own, goal = press.joints, press.hover, press.own, press.goal
         timing = PressTimes.for_note(p.press_start, p.params.time_from_start, p.onset, p.lift_start, self.lift_time)
         reached = timing.reached
         frozen = base + reached * (goal - base)
         held = base + joints_of(p.params.hold) - own if p.params.hold else frozen
-        if has_own and f != 1 and not self.chooser.in_press_pose(pose, p.note):
+        if press.has_own and f != 1 and not self.chooser.in_press_pose(pose, p.note):
             sweep = self.sweep(pose, p.note, idx, frozen, own + reached * (self.joints.press_goal(f, p.params) - own))
             j4 = pose[self.joints.abduction[f]]
             idx = idx + [self.joints.abduction[f]]

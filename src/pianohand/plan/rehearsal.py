@@ -23,7 +23,7 @@ import numpy as np
 
 from pianohand.keyboard.mjcf import key_body_name
 from pianohand.keyboard.notes import note_name
-from pianohand.plan.joints import ActuatorMap, JointMap
+from pianohand.plan.joints import ActuatorMap, JointMap, actuators_of
 from pianohand.plan.memo import Memo
 from pianohand.plan.reference import Reference
 from pianohand.plan.types import Chord, Plan, PlannedNote
@@ -129,9 +129,7 @@ class Rehearser:
             if math.isfinite(d):
                 q = qpos[min(len(qpos) - 1, max(0, int(round((pn.press_start + d) / dt)) - 1))]
                 adr = [self.scene.qpos_adr(self.joints.names[i]) for i in self.joints.press[n.finger]]
-                at_note_on.append(
-                    (float(q[adr[0]]),) if len(adr) == 1 else (float(q[adr[0]]), float(q[adr[1]] + q[adr[2]]))
-                )
+                at_note_on.append(tuple(float(x) for x in actuators_of(q[adr])))
             else:
                 at_note_on.append(())
         return replace(r, at_note_on=tuple(at_note_on))

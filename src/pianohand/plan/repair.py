@@ -16,11 +16,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from pianohand.ik.poses import PressPoses
 from pianohand.keyboard.notes import note_name
 from pianohand.plan.chords import refingerings
 from pianohand.plan.hand_press import HandPresser
-from pianohand.plan.joints import JointMap, actuators_of
+from pianohand.plan.joints import actuators_of
 from pianohand.plan.poses import PoseChooser
 from pianohand.plan.rehearsal import Rehearsal, Rehearser
 from pianohand.plan.types import Adjustment, Chord
@@ -60,8 +59,6 @@ class Repairs:
         self, chooser: PoseChooser, rehearser: Rehearser, presser: HandPresser, model: PressModel, spans: Spans
     ):
         self.chooser = chooser
-        self.poses: PressPoses = chooser.poses
-        self.joints: JointMap = chooser.joints
         self.rehearser = rehearser
         self.presser = presser
         self.model = model
@@ -164,10 +161,7 @@ class Repairs:
         (where the press actuators were at the note-on, HOLD_PUSH further along the
         press), in the convention of :class:`PressParams` (relative to the finger's own
         press pose, which the reference shifts back onto ``pose``)."""
-        idx = self.joints.press[note.finger]
-        found = self.poses.find(note.finger, note.pitch).q
-        own = found[idx] if found is not None else pose[idx]
-        base = pose[idx]
-        goal = base + self.joints.press_goal(note.finger, params) - own
-        held = hold_reference(np.asarray(at_note_on), actuators_of(base), actuators_of(goal))
-        return tuple(float(x) for x in held - actuators_of(base) + actuators_of(own))
+        press = self.chooser.press(pose, note, params)
+        base, own = actuators_of(press.hover), actuators_of(press.own)
+        held = hold_reference(np.asarray(at_note_on), base, actuators_of(press.goal))
+        return tuple(float(x) for x in held - base + own)
