@@ -61,7 +61,7 @@ def main() -> None:
     fastest = planner.plan(ame, tempo="max")
     bpm = fastest.played_tempo
     while bpm > 20:
-        plan, rec, r = run(planner, ame, tempo=bpm)
+        plan, rec, r = run(planner, ame, tempo=bpm, uniform=True)
         if r.note_f1_50ms.f1 == 1.0:
             break
         bpm -= 5.0

@@ -52,13 +52,41 @@ def test_plan_respects_limits_and_time_increases(planner):
     assert np.all(plan.q >= lo - 1e-6) and np.all(plan.q <= hi + 1e-6)
 
 
-def test_too_fast_slows_down_or_fails_under_strict(planner):
+def test_too_fast_slows_down_where_it_must_or_fails_under_strict(planner):
     fast = _melody([60, 67, 60, 67, 60], step=0.05)
     plan = planner.plan(fast)
-    assert plan.tempo_factor > 1.0 and plan.tempo_factor == pytest.approx(plan.fastest_factor)
-    with pytest.raises(TempoError, match="too fast for the hand"):
+    slowed = [a for a in plan.adjustments if a.kind == "slowed"]
+    onsets = [n.onset for n in plan.notes]
+    # Every chord after the first waits for the hand; each says by how much and why.
+    assert [a.chord for a in slowed] == [1, 2, 3, 4]
+    late = [float(a.message.split(" played ")[1].split(" ms")[0]) for a in slowed]
+    assert np.diff(onsets) * 1e3 == pytest.approx(np.array(late) + 50.0, abs=0.6)
+    assert all("move into it takes" in a.message for a in slowed)
+    # The tempo factor is the played length over the written one.
+    assert plan.tempo_factor == pytest.approx((onsets[-1] - onsets[0]) / 0.2)
+    assert 1.0 < plan.tempo_factor <= plan.fastest_factor
+    with pytest.raises(TempoError, match=r"too fast for the hand: G4 at 0\.05 s played \d+ ms late"):
         planner.plan(fast, strict=True)
+    uniform = planner.plan(fast, uniform=True)
+    assert uniform.tempo_factor == pytest.approx(plan.fastest_factor)
+    assert not any(a.kind == "slowed" for a in uniform.adjustments)
     assert planner.plan(fast, tempo="max").tempo_factor == pytest.approx(plan.fastest_factor)
+
+
+def test_a_slow_passage_is_slowed_there_only(planner):
+    # Quarter notes, two notes too fast for the hand's move to C5, then quarters again.
+    written = np.array([0.0, 0.5, 1.0, 1.05, 1.55, 2.05, 2.55])
+    pitches = [60, 62, 60, 72, 71, 72, 71]
+    notes = [Note(t, 0.4 if t != 1.0 else 0.04, p, 64) for t, p in zip(written, pitches)]
+    plan = planner.plan(Score(notes, name="t", tempi=(120.0,)))
+    gaps = np.diff([n.onset for n in plan.notes])
+    slowed = {
+        a.chord: float(a.message.split(" played ")[1].split(" ms")[0]) for a in plan.adjustments if a.kind == "slowed"
+    }
+    assert 3 in slowed and not {0, 1, 2} & set(slowed)  # the start as written, the leap late
+    for b in range(1, len(written)):  # every interval as written, plus what its chord is late
+        assert gaps[b - 1] * 1e3 == pytest.approx((written[b] - written[b - 1]) * 1e3 + slowed.get(b, 0.0), abs=0.6)
+    assert plan.tempo_factor == pytest.approx(gaps.sum() / written[-1])
 
 
 @settings(max_examples=15, deadline=None)
@@ -68,11 +96,16 @@ def test_too_fast_slows_down_or_fails_under_strict(planner):
 )
 def test_plan_timing_properties(planner, pitches, step):
     """Press starts precede onsets by the press delay, onsets keep the score's order and
-    ratios, and each note ends after it starts."""
+    their written intervals except where the plan says it slows down, and each note ends
+    after it starts; uniformly slowed, every interval by one factor."""
     plan = planner.plan(_melody(pitches, step))
     on = np.array([n.onset for n in plan.notes])
     assert np.all(np.diff(on) > 0)
-    assert np.allclose(np.diff(on), step * plan.tempo_factor)
+    slowed = {a.chord for a in plan.adjustments if a.kind == "slowed"}
+    for b, gap in enumerate(np.diff(on), start=1):
+        assert gap >= step - 1e-9 and (b in slowed or gap == pytest.approx(step, abs=1e-9))
+    uniform = planner.plan(_melody(pitches, step), uniform=True)
+    assert np.allclose(np.diff([n.onset for n in uniform.notes]), step * uniform.tempo_factor)
     for n in plan.notes:
         assert n.press_start < n.onset < n.offset
         assert n.lift_start <= n.offset

@@ -68,6 +68,16 @@ def test_held_fingers_keep_their_keys_under_a_new_chord(planner):
     assert np.linalg.norm(planner.ik.fingertip(choice.pose, 4) - planner.ik.target(4, 69).point) < 1e-3
 
 
+def test_a_held_finger_given_a_new_key_is_released_not_refused(planner):
+    """Polyphony within one hand: finger 2 holds D4 and finger 3 holds E4; the next hand
+    position gives finger 2 F4. E4 stays down; D4 is let go (its finger moves on)."""
+    before = planner.chooser.choose({2: 62, 3: 64}, set(), None, {}).pose
+    choice = planner.chooser.choose({2: 65, 4: 67}, set(), before, {2: 0, 3: 1})
+    assert choice.found and choice.held == {3: 1}
+    assert np.linalg.norm(planner.ik.fingertip(choice.pose, 3) - planner.ik.fingertip(before, 3)) < 1e-3
+    assert np.linalg.norm(planner.ik.fingertip(choice.pose, 2) - planner.ik.target(2, 65).point) < 1e-3
+
+
 def test_no_pose_comes_with_its_reason(planner):
     choice = planner.chooser.choose({1: 48, 5: 84}, set(), None, {})  # three octaves in one hand
     assert not choice.found and choice.pose is None

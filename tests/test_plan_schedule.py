@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 from pianohand.motion.trajectory import JointTrajectory
 from pianohand.plan.durations import LEAD_IN, MIN_HOLD, SETTLE
 from pianohand.plan.schedule import early_releases, recovery, release_delay, schedule
-from pianohand.plan.types import Build, Chord
+from pianohand.plan.tempo import Timeline
+from pianohand.plan.types import Build, Chord, Requirements
 from pianohand.press.params import PressParams
 from pianohand.press.profile import HOLD_EASE
 from pianohand.score import Note
@@ -48,16 +49,19 @@ def _piece():
 
 
 def _built(chords, notes, params, delays, release, need_by) -> Build:
-    n = len(chords)
-    return Build(chords, notes, [0, 1, 2], params, delays, release, [], [], False, 0, need_by, np.zeros(n), 1.0)
+    needs = Requirements(np.zeros(0), np.zeros(0), [], need_by, [])
+    return Build(chords, notes, [0, 1, 2], params, delays, release, [], [], False, 0, need_by, needs, 1.0)
+
+
+def _timeline(at, factor=1.0) -> Timeline:
+    return Timeline(np.array([0.0, 1.0, 2.0]), np.asarray(at, dtype=float), factor)
 
 
 def test_each_note_sounds_at_its_chord_time_and_its_press_leads_by_its_delay():
     notes, chords = _piece()
     params = [_params(release_delay=0.09)] * 3
     delays, release = np.array([0.1, 0.2, 0.15]), np.full(3, 0.09)
-    at = np.array([0.0, 1.0, 2.0])
-    planned = schedule(_built(chords, notes, params, delays, release, [2, 2, None]), at, 1.0, 0.08)
+    planned = schedule(_built(chords, notes, params, delays, release, [2, 2, None]), _timeline([0.0, 1.0, 2.0]), 0.08)
     origin = LEAD_IN + 0.2  # the longest press delay starts after the lead-in
     assert [p.onset for p in planned] == pytest.approx([origin, origin + 1.0, origin + 2.0])
     assert [p.onset - p.press_start for p in planned] == pytest.approx([0.1, 0.2, 0.15])
@@ -80,7 +84,7 @@ def test_scaled_notes_keep_their_order_and_sound_at_least_min_hold(factor):
     params = [_params(release_delay=0.09, release_delays=MEASURED)] * 3
     at = factor * np.array([0.0, 1.0, 2.0])
     built = _built(chords, notes, params, np.full(3, 0.1), np.full(3, 0.09), [2, 2, None])
-    planned = schedule(built, at, factor, 0.08)
+    planned = schedule(built, _timeline(at, factor), 0.08)
 
     assert all(a.onset < b.onset for a, b in zip(planned, planned[1:]))
     for p, n in zip(planned, notes):
@@ -90,3 +94,16 @@ def test_scaled_notes_keep_their_order_and_sound_at_least_min_hold(factor):
         assert math.isclose(p.shortened, max(0.0, p.onset + factor * n.duration - p.offset), abs_tol=1e-9) or (
             p.offset == pytest.approx(p.onset + MIN_HOLD)
         )
+
+
+def test_a_note_held_through_a_slowed_passage_lasts_until_its_written_offset_plays():
+    # C4 (0-0.9 s written) is held while D4 is played 0.5 s late: it ends where 0.9 s plays.
+    notes, chords = _piece()
+    params = [_params(release_delay=0.09)] * 3
+    built = _built(chords, notes, params, np.full(3, 0.1), np.full(3, 0.09), [None, None, None])
+    planned = schedule(built, _timeline([0.0, 1.5, 2.5]), 0.08)
+    origin = LEAD_IN + 0.1
+    assert [p.onset for p in planned] == pytest.approx([origin, origin + 1.5, origin + 2.5])
+    assert planned[0].offset == pytest.approx(origin + 0.9 * 1.5)  # 0.9 of the stretched first second
+    assert planned[1].offset == pytest.approx(origin + 2.4)  # 0.9 s as written after the stretch
+    assert planned[2].offset == pytest.approx(origin + 3.4)  # after the last chord: at the rate

@@ -11,9 +11,11 @@ from pianohand.errors import ConfigError
 from pianohand.motion.trajectory import JointTrajectory
 from pianohand.plan.durations import AFTER_HIT, MIN_HOLD, MIN_IOI, SETTLE
 from pianohand.plan.tempo import (
+    Timeline,
     chord_press_delays,
     earliest,
     fastest_factor,
+    paced,
     requirements,
     tempo_factor,
     tempo_mode,
@@ -143,3 +145,33 @@ def test_earliest_times_meet_every_requirement_tightly(edges):
         assert t[b] - t[a] >= r - 1e-12
     for b in range(1, n):  # each chord as early as its requirements allow: one of them is tight
         assert any(abs(t[b] - t[a] - r) < 1e-12 for (a, bb), r in zip(pairs, required) if bb == b)
+
+
+@given(
+    st.lists(st.floats(0.01, 1.0), min_size=6, max_size=6),
+    st.lists(st.tuples(st.integers(0, 6), st.integers(1, 6), st.floats(0.0, 2.0)), max_size=25),
+    st.sampled_from([0.5, 1.0, 2.0]),
+)
+@settings(max_examples=200, deadline=None)
+def test_paced_plays_as_written_and_later_only_where_a_requirement_needs_it(intervals, edges, rate):
+    n = 7
+    onsets = np.concatenate([[0.0], np.cumsum(intervals)])
+    pairs = [(k - 1, k) for k in range(1, n)] + [(min(a, b - 1), b) for a, b, _ in edges if min(a, b - 1) < b]
+    required = np.array([0.05] * (n - 1) + [r for a, b, r in edges if min(a, b - 1) < b])
+    pacing = paced(onsets, rate, required, pairs)
+    t = pacing.times
+    assert t[0] == 0.0
+    for (a, b), r in zip(pairs, required):
+        assert t[b] - t[a] >= r - 1e-9
+    for b in range(1, n):
+        gap, written = t[b] - t[b - 1], rate * (onsets[b] - onsets[b - 1])
+        assert gap >= written - 1e-9  # never rushed
+        if pacing.cause[b] < 0:
+            assert gap == pytest.approx(written, abs=1e-9)  # as written where nothing holds it back
+        else:  # held back exactly as much as the requirement that says so needs
+            a, b2 = pairs[pacing.cause[b]]
+            assert b2 == b and t[b] - t[a] == pytest.approx(required[pacing.cause[b]], abs=1e-9)
+    timeline = Timeline(onsets, t, rate)
+    assert timeline.factor == pytest.approx(t[-1] / onsets[-1] if onsets[-1] > 1e-9 else rate)
+    assert np.allclose(timeline.at(onsets), t)  # each chord at its time
+    assert float(timeline.at(onsets[-1] + 1.0)) == pytest.approx(t[-1] + rate)  # after the last, at the rate

@@ -88,4 +88,6 @@ def test_keyboard_for_spans_the_notes_and_ends_on_white_keys(pitches, margin):
     low, high = (int(x) for x in keyboard_for(score, margin).split("-"))
     assert not is_black(low) and not is_black(high)
     assert 21 <= low <= min(pitches) and max(pitches) <= high <= 108
-    assert min(pitches) - low <= margin + 1 and high - max(pitches) <= margin + 1
+    # The press poses' reference keys (C4-G#4) are on it: every pose is solved over them.
+    assert low <= 60 and high >= 68
+    assert min(min(pitches) - margin, 60) - low <= 1 and high - max(max(pitches) + margin, 68) <= 1

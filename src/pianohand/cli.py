@@ -269,9 +269,18 @@ def play(
         None, "--out", help="Folder for played.mid and report.json (default: pianohand-out/<song name>/)."
     ),
     tempo: str = typer.Option(
-        "score", help="score (as written, slowed only if too fast), max (as fast as the hand can), or a BPM."
+        "score",
+        help="score (as written; slowed only where the hand needs it, each place reported), "
+        "max (as fast as the hand can, uniformly), or a BPM.",
     ),
-    strict: bool = typer.Option(False, "--strict", help="Fail instead of slowing down a passage that is too fast."),
+    strict: bool = typer.Option(
+        False,
+        "--strict",
+        help="Fail at the first place the hand cannot play in time, naming it, instead of slowing down.",
+    ),
+    uniform: bool = typer.Option(
+        False, "--uniform", help="Slow the whole piece by one factor where the hand needs it (the thesis' scaling)."
+    ),
     rehearse: Optional[bool] = typer.Option(
         None,
         "--rehearse/--no-rehearse",
@@ -306,6 +315,7 @@ def play(
         options = PlayOptions(
             tempo=tempo,
             strict=strict,
+            uniform=uniform,
             rehearse=rehearse,
             track=track,
             channel=channel,
@@ -337,21 +347,23 @@ def play(
     r = perf.report
     t = Table(
         title=f"{Path(song).name if song else DEFAULT_SONG.name}: {r.notes_played} notes played of "
-        f"{r.notes_planned} planned"
+        f"{r.notes_written} written ({r.notes_planned} planned)"
     )
     t.add_column("measure")
     t.add_column("value", justify="right")
     rows = [
-        ("note F1 (onsets within 50 ms)", f"{r.note_f1_50ms.f1:.3f}"),
-        ("note F1 (within 10 ms)", f"{r.note_f1_10ms.f1:.3f}"),
+        ("note F1 vs the score (onsets within 50 ms)", f"{r.note_f1_50ms.f1:.3f}"),
+        ("note F1 vs the score (within 10 ms)", f"{r.note_f1_10ms.f1:.3f}"),
+        ("note F1 vs the plan (within 50 ms)", f"{r.note_f1_plan_50ms.f1:.3f}"),
         ("frame F1 (RoboPianist's)", f"{r.frame_f1.f1:.3f}"),
         (
             "onset error median / p95 / max",
             f"{r.onset_error_ms['median']:.1f} / {r.onset_error_ms['p95']:.1f} / {r.onset_error_ms['max']:.1f} ms",
         ),
         ("velocity error (MAE)", f"{r.velocity_mae:.2f}"),
-        ("tempo written / played", f"{r.written_tempo:.1f} / {r.played_tempo:.1f} BPM"),
-        ("fastest tempo the hand allows", f"{r.fastest_tempo:.1f} BPM"),
+        ("tempo factor (played / written length)", f"{r.tempo_factor:.3f}"),
+        ("tempo written / played (mean)", f"{r.written_tempo:.1f} / {r.played_tempo:.1f} BPM"),
+        ("fastest uniform tempo the hand allows", f"{r.fastest_tempo:.1f} BPM"),
         ("skipped notes", ", ".join(f"{v} {k}" for k, v in r.skipped.items()) or "none"),
         (
             "planning / simulation",

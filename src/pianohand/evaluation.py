@@ -1,8 +1,11 @@
-"""How well a performance played its plan: note and frame F1, onset, offset and velocity errors.
+"""How well a performance played its score: note and frame F1, onset, offset and velocity errors.
 
 Notes are matched with ``mir_eval.transcription`` (onsets within a tolerance, same
-pitch, offsets ignored); RoboPianist's frame-level key F1 is computed beside it for
-comparison. The reference is the plan's notes: the score at the tempo the plan plays.
+pitch, offsets ignored) against the plan's notes: the score at the times the plan plays
+it. The headline note F1 is against the score as written: every note of the input on the
+keyboard counts, so a note the plan skipped is a miss (a note written twice at once, a
+"duplicate", counts once; notes off the simulated keyboard are not the hand's). The F1
+against the plan alone, and RoboPianist's frame-level key F1, are reported beside it.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from pianohand.sim import Recording
 
 VELOCITY_BINS = ((1, 20), (21, 40), (41, 60), (61, 80), (81, 100), (101, 127))
 FRAME_RATE = 100.0  # Hz, for the frame-level F1
+UNCOUNTED = ("duplicate", "outside the keyboard")  # skipped notes that are not the score's notes for the hand
 
 
 @dataclass(frozen=True)
@@ -34,9 +38,11 @@ class Report:
 
     notes_planned: int
     notes_played: int
-    note_f1_50ms: NoteScores
-    note_f1_10ms: NoteScores
-    frame_f1: NoteScores
+    notes_written: int  # planned + skipped, without duplicates and notes off the keyboard
+    note_f1_50ms: NoteScores  # against the score as written (a skipped note is a miss)
+    note_f1_plan_50ms: NoteScores  # against the plan's notes only
+    note_f1_10ms: NoteScores  # against the score as written
+    frame_f1: NoteScores  # against the plan's notes
     onset_error_ms: dict  # median, p95, max of |played - planned| over matched notes
     offset_error_ms: dict
     velocity_mae: float
@@ -90,6 +96,17 @@ def note_scores(reference, estimate, onset_tolerance: float) -> NoteScores:
     return NoteScores(float(p), float(r), float(f))
 
 
+def written_scores(plan_scores: NoteScores, planned: int, played: int, written: int) -> NoteScores:
+    """``plan_scores`` (against ``planned`` notes, from ``played`` ones) against the ``written``
+    notes of the score instead: the same matches, the notes not planned missed."""
+    matched = plan_scores.recall * planned
+    if not written:
+        return NoteScores(float(not played), float(not played), float(not played))
+    p = matched / played if played else 0.0
+    r = matched / written
+    return NoteScores(p, r, 0.0 if p + r == 0 else 2 * p * r / (p + r))
+
+
 def frame_scores(reference, estimate, rate: float = FRAME_RATE) -> NoteScores:
     """RoboPianist's measure: every (frame, key) counts, pressed or not, against the target."""
     end = max([off for _, off, _, _ in reference] + [off for _, off, _, _ in estimate] + [0.0])
@@ -135,11 +152,15 @@ def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) ->
         if sel:
             by_bin[f"{lo}-{hi}"] = {"mae": float(np.mean(sel)), "n": len(sel)}
     kinds = Counter(s.kind for s in plan.skipped)
+    written = len(reference) + sum(v for k, v in kinds.items() if k not in UNCOUNTED)
+    at_tolerance = note_scores(reference, played, onset_tolerance)
     return Report(
         notes_planned=len(reference),
         notes_played=len(played),
-        note_f1_50ms=note_scores(reference, played, onset_tolerance),
-        note_f1_10ms=note_scores(reference, played, 0.01),
+        notes_written=written,
+        note_f1_50ms=written_scores(at_tolerance, len(reference), len(played), written),
+        note_f1_plan_50ms=at_tolerance,
+        note_f1_10ms=written_scores(note_scores(reference, played, 0.01), len(reference), len(played), written),
         frame_f1=frame_scores(reference, played),
         onset_error_ms=_stats_ms(onset_err),
         offset_error_ms=_stats_ms(offset_err),

@@ -23,6 +23,7 @@ from matplotlib.patches import Rectangle
 from pianohand.errors import ConfigError
 from pianohand.evaluation import Report, evaluate
 from pianohand.fileio import atomic_open
+from pianohand.hand.fingers import REFERENCE_KEYS
 from pianohand.keyboard.notes import is_black, note_name
 from pianohand.live import play_live
 from pianohand.plan import Plan, Planner
@@ -42,6 +43,7 @@ LOWEST, HIGHEST = 21, 108  # the 88-key piano
 class PlayOptions:
     tempo: "str | float" = "score"
     strict: bool = False
+    uniform: bool = False  # slow the whole piece by one factor (the thesis' scaling), not only where needed
     rehearse: bool | None = None  # rehearse chords off their press poses (pianohand.rehearse); None: if few
     track: "int | str | None" = None
     channel: int | None = None
@@ -72,12 +74,15 @@ class Performance:
 
 def keyboard_for(score: Score, margin: int = KEYBOARD_MARGIN) -> str:
     """The key range to simulate for ``score``: its notes and ``margin`` semitones either
-    side, widened to white keys (a keyboard starts and ends on one), within the 88 keys
-    (keys the hand cannot come near need no simulating)."""
+    side, and the keys the press poses are solved over (every pose of the plan is one of
+    them, slid along the keyboard), widened to white keys (a keyboard starts and ends on
+    one), within the 88 keys (keys the hand cannot come near need no simulating)."""
     pitches = [n.pitch for n in score.notes if LOWEST <= n.pitch <= HIGHEST]
     if not pitches:
         return f"{LOWEST}-{HIGHEST}"
-    low, high = max(LOWEST, min(pitches) - margin), min(HIGHEST, max(pitches) + margin)
+    references = [k for keys in REFERENCE_KEYS.values() for k in keys]
+    low = max(LOWEST, min(min(pitches) - margin, min(references)))
+    high = min(HIGHEST, max(max(pitches) + margin, max(references)))
     while is_black(low):
         low -= 1
     while is_black(high):
@@ -114,7 +119,9 @@ def play(
     keyboard = keyboard_for(score) if options.keyboard == "auto" else options.keyboard
     scene = build_scene(keyboard=keyboard, hand=options.hand)
     model = PressModel.load(options.model, hand=options.hand) if options.model else PressModel.default(options.hand)
-    plan = Planner(scene, model, rehearse=options.rehearse).plan(score, tempo=options.tempo, strict=options.strict)
+    plan = Planner(scene, model, rehearse=options.rehearse).plan(
+        score, tempo=options.tempo, strict=options.strict, uniform=options.uniform
+    )
     if options.port:
         recording = play_live(plan, scene, options.port)
     else:
@@ -182,6 +189,8 @@ def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions
         "hand": options.hand,
         "tempo_mode": plan.tempo_mode,
         "strict": options.strict,
+        "uniform": options.uniform,
+        "tempo_factor": plan.tempo_factor,
         "metrics": perf.report.to_dict(),
         "planned": [
             {

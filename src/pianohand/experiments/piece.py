@@ -57,11 +57,14 @@ def _fastest(stage: Stage, score: Score):
     """The fastest performance with F1 = 1.0, or — when even SLOWEST BPM misses notes —
     the hand's fastest one: (plan, recording, report)."""
     fastest = stage.perform(score, 0, tempo="max")
-    if fastest[2].note_f1_50ms.f1 == 1.0 or stage.perform(score, 0, tempo=SLOWEST)[2].note_f1_50ms.f1 < 1.0:
+    if (
+        fastest[2].note_f1_50ms.f1 == 1.0
+        or stage.perform(score, 0, tempo=SLOWEST, uniform=True)[2].note_f1_50ms.f1 < 1.0
+    ):
         return fastest
     bpm = fastest[0].played_tempo - BPM_STEP
     while True:
-        plan, rec, report = stage.perform(score, 0, tempo=bpm)
+        plan, rec, report = stage.perform(score, 0, tempo=bpm, uniform=True)
         if report.note_f1_50ms.f1 == 1.0 or bpm <= SLOWEST:
             return plan, rec, report
         bpm -= BPM_STEP
@@ -77,7 +80,7 @@ def _rows(settings: Settings, progress):
         if run == "fastest":
             plan, rec, report = _fastest(stage, score)
         else:
-            plan, rec, report = stage.perform(score, 0, tempo=120.0, scaling=run != "unscaled")
+            plan, rec, report = stage.perform(score, 0, tempo=120.0, scaling=run != "unscaled", uniform=True)
         played = rec.notes_played()
         match = {ei: ri for ri, ei, _, _ in report.matches}
         common = {

@@ -13,7 +13,7 @@ from pianohand.plan.durations import DEFAULT_RELEASE_DELAY
 from pianohand.plan.moves import Mover
 from pianohand.plan.placement import Placer
 from pianohand.plan.schedule import recovery
-from pianohand.plan.tempo import earliest, fastest_factor, requirements
+from pianohand.plan.tempo import fastest_factor, requirements
 from pianohand.plan.types import Build, Chord
 from pianohand.press.model import PressModel
 from pianohand.score.score import Score
@@ -58,7 +58,7 @@ class Builder:
             by_position,
             placed.untrained,
             needs.need_by,
-            earliest(len(kept), needs.required, needs.pairs),
+            needs,
             fastest_factor(needs.required, needs.written),
         )
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from pianohand.ik import HandIK
 from pianohand.motion.limits import JointLimits
-from pianohand.motion.ptp import ptp
+from pianohand.motion.ptp import ptp, single_joint_duration
 from pianohand.motion.trajectory import JointTrajectory
 from pianohand.plan.durations import SETTLE
 from pianohand.plan.joints import JointMap
@@ -43,6 +43,19 @@ class Mover:
         """The move from pose ``a`` to pose ``b``; with ``over``, over the keys whatever the
         distance (see the module doc)."""
         return self._moves.get((a.tobytes(), b.tobytes(), over), lambda: self._plan(a, b, over))
+
+    def leader(self, a: np.ndarray, b: np.ndarray) -> str:
+        """What limits the move from pose ``a`` to ``b``: the joint that alone needs longest
+        within its limits, or the way over the keys."""
+        lim = self.limits
+        durations = np.atleast_1d(
+            single_joint_duration(np.abs(b - a), lim.velocity, lim.acceleration, lim.deceleration)
+        )
+        name = self.joints.names[int(np.argmax(durations))].removeprefix(self.scene.hand.prefix)
+        across_keys = self.scene.keyboard_pose.rotation()[:2, 0]
+        if abs(float(np.dot(b[self.joints.mount_xy] - a[self.joints.mount_xy], across_keys))) > HOP:
+            return f"over the keys: the mount up, across and down at its limits, {name} leading"
+        return f"{name} at its limits"
 
     def sweeping(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether a fingertip near the keys at both ends moves more than HOP along them from

@@ -7,11 +7,14 @@ what the hand needs in time and the tempo factor (:mod:`~pianohand.plan.tempo`),
 times (:mod:`~pianohand.plan.schedule`) and the sampled reference
 (:mod:`~pianohand.plan.reference`).
 
-Tempo: ``tempo="score"`` plays as written when the hand is fast enough, and otherwise slows
-the whole piece down just enough; ``"max"`` plays as fast as the hand can; a number plays at
-that many BPM if it can. ``strict`` fails instead of slowing down. Without ``scaling`` (the
-thesis' execution without trajectory scaling, Fig. 4.8 and 4.15), each chord is played as
-soon as the hand can after the one before, whatever the score's rhythm.
+Tempo: ``tempo="score"`` plays the written times; where the hand cannot meet one, that
+chord comes later by as much as the hand needs, and the plan's adjustments say where, why and
+by how much (``strict`` fails at the first such place instead). A number plays at that many
+BPM the same way. ``uniform`` slows the whole piece by one factor instead, just enough for
+every segment (the thesis' trajectory scaling); ``"max"`` plays uniformly as fast as the
+hand can. Without ``scaling`` (the thesis' execution without trajectory scaling, Fig. 4.8
+and 4.15), each chord is played as soon as the hand can after the one before, whatever the
+score's rhythm. ``Plan.tempo_factor`` is the played length over the written length.
 """
 
 from __future__ import annotations
@@ -35,8 +38,8 @@ from pianohand.plan.reference import Reference
 from pianohand.plan.rehearsal import Rehearser
 from pianohand.plan.repair import Repairs
 from pianohand.plan.schedule import early_releases, schedule
-from pianohand.plan.tempo import tempo_factor, tempo_mode
-from pianohand.plan.types import Build, Plan
+from pianohand.plan.tempo import Timeline, paced, slowdowns, tempo_factor, tempo_mode
+from pianohand.plan.types import Adjustment, Build, Plan, TempoError
 from pianohand.press.collect import hover_settings
 from pianohand.press.model import PressModel
 from pianohand.press.profile import LIFT_TIME
@@ -86,8 +89,16 @@ class Planner:
         self.repairs = Repairs(self.chooser, self.rehearser, self.presser, self.press, self.spans)
         self.builder = Builder(Placer(self.chooser, self.repairs, self.press), self.mover, self.press, self.lift_time)
 
-    def plan(self, score: Score, tempo: "str | float" = "score", strict: bool = False, scaling: bool = True) -> Plan:
-        """The plan for ``score`` (see the module doc for ``tempo``, ``strict`` and ``scaling``).
+    def plan(
+        self,
+        score: Score,
+        tempo: "str | float" = "score",
+        strict: bool = False,
+        scaling: bool = True,
+        uniform: bool = False,
+    ) -> Plan:
+        """The plan for ``score`` (see the module doc for ``tempo``, ``strict``, ``scaling``
+        and ``uniform``).
 
         Every note is first planned from its finger's own press pose — the pose its press
         model was learned and calibrated from, so velocities and note times are the
@@ -106,19 +117,12 @@ class Planner:
         score = assign_fingers(score, self.spans)
         want = None if mode == "max" else (1.0 if mode == "score" else score.tempo / bpm)
         rehearsed = bool(self.rehearse)
-        built = self._fastest(score, want, given, rehearsed)
+        built = self._fastest(score, want, given, rehearsed, uniform)
         if self.rehearse is None and 0 < built.untrained <= AUTO_REHEARSE:
-            built, rehearsed = self._fastest(score, want, given, True), True
+            built, rehearsed = self._fastest(score, want, given, True, uniform), True
+        timeline, slowed = self._timeline(built, score, want, strict, scaling, uniform)
         kept = built.chords
-        if scaling:
-            factor = tempo_factor(built.fastest, want, score.tempo, strict)
-            at = factor * np.array([c.onset for c in kept])
-        else:
-            mode, factor, at = "unscaled", 1.0, built.earliest
-            span = kept[-1].onset - kept[0].onset
-            if span > 1e-9:
-                factor = float(at[-1] - at[0]) / span  # the tempo it comes out at, for the report
-        planned = schedule(built, at, factor if scaling else 1.0, self.lift_time)
+        planned = schedule(built, timeline, self.lift_time)
         times, q = self.reference.sample(kept, planned)
         return Plan(
             joint_names=self.ik.joint_names,
@@ -127,12 +131,12 @@ class Planner:
             ctrl=self.actuators.ctrl(q),
             notes=tuple(planned),
             skipped=tuple(built.skipped),
-            tempo_factor=factor,
+            tempo_factor=timeline.factor,
             written_tempo=score.tempo,
-            tempo_mode=mode,
+            tempo_mode=mode if scaling else "unscaled",
             fastest_factor=built.fastest,
             planning_seconds=time.perf_counter() - t0,
-            adjustments=tuple(built.adjustments) + tuple(early_releases(planned)),
+            adjustments=tuple(built.adjustments) + tuple(slowed) + tuple(early_releases(planned)),
             score_name=score.name,
             hand_positions=built.hand_positions,
             untrained_chords=built.untrained,
@@ -140,15 +144,47 @@ class Planner:
             hand_presses={k: c.hand_press for k, c in enumerate(kept) if c.hand_press is not None},
         )
 
-    def _fastest(self, score: Score, want: float | None, given: frozenset, rehearse: bool) -> Build:
+    def _timeline(
+        self, built: Build, score: Score, want: float | None, strict: bool, scaling: bool, uniform: bool
+    ) -> tuple[Timeline, list[Adjustment]]:
+        """When the chords play, and the places slowed down for the hand: at ``want`` times
+        the written intervals, later only where the hand needs it; with ``uniform`` (or
+        ``want`` None: as fast as it can) all of them by one factor; without ``scaling``
+        each as soon as it can."""
+        kept, needs = built.chords, built.needs
+        onsets = np.array([c.onset for c in kept])
+        if not scaling:
+            return Timeline(onsets, paced(onsets, 0.0, needs.required, needs.pairs).times, 1.0, durations=False), []
+        if want is None or uniform:
+            factor = tempo_factor(built.fastest, want, score.tempo, strict)
+            return Timeline(onsets, factor * (onsets - onsets[0]), factor), []
+        pacing = paced(onsets, want, needs.required, needs.pairs)
+        late = [int(b) for b in np.flatnonzero(pacing.cause >= 0)]
+        leaders = {b: self.mover.leader(kept[b - 1].pose, kept[b].pose) for b in late if kept[b].move is not None}
+        slowed = slowdowns(kept, built.notes, needs, pacing, want, leaders)
+        if strict and slowed:
+            raise TempoError(
+                f"too fast for the hand: {slowed[0].message} (drop --strict to slow down there, or use --tempo max)"
+            )
+        return Timeline(onsets, pacing.times, want), slowed
+
+    def _fastest(self, score: Score, want: float | None, given: frozenset, rehearse: bool, uniform: bool) -> Build:
         """The build of every note from its own press pose, or — when that is slower than
-        ``want`` — in hand positions if those are faster."""
+        ``want`` — in hand positions if those play the piece in less time."""
         built = self.builder.build(score, False, given, rehearse)
         if want is None or built.fastest > want * (1 + 1e-9):
             fast = self.builder.build(score, True, given, rehearse)
-            if fast.fastest < built.fastest:
+            if self._length(fast, want, uniform) < self._length(built, want, uniform):
                 built = fast
         return built
+
+    @staticmethod
+    def _length(built: Build, want: float | None, uniform: bool) -> float:
+        """How long ``built`` plays, in tempo factors (uniform or as fast as it can) or seconds."""
+        if want is None or uniform:
+            return built.fastest
+        onsets = np.array([c.onset for c in built.chords])
+        return float(paced(onsets, want, built.needs.required, built.needs.pairs).times[-1])
 
 
 def plan_performance(
@@ -159,6 +195,9 @@ def plan_performance(
     strict: bool = False,
     scaling: bool = True,
     rehearse: bool | None = None,
+    uniform: bool = False,
 ) -> Plan:
     """Plan ``score`` on ``scene`` (see :class:`Planner`)."""
-    return Planner(scene, press_model, rehearse=rehearse).plan(score, tempo=tempo, strict=strict, scaling=scaling)
+    return Planner(scene, press_model, rehearse=rehearse).plan(
+        score, tempo=tempo, strict=strict, scaling=scaling, uniform=uniform
+    )

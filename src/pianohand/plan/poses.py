@@ -65,7 +65,9 @@ class PoseChooser:
         self, targets: dict[int, int], angled: set[int], previous: np.ndarray | None, held: dict[int, int]
     ) -> PoseChoice:
         """A pose with each finger of ``targets`` ({finger: key}) over its key, from
-        ``previous``, keeping the ``held`` notes ({finger: note index}) down if it can."""
+        ``previous``, keeping the ``held`` notes ({finger: note index}) down if it can (not
+        those whose finger ``targets`` gives a new key: they are released before the move)."""
+        held = {f: i for f, i in held.items() if f not in targets}
         if not (held and previous is not None):
             key = (tuple(sorted(targets.items())), tuple(sorted(angled)))
             return self._unheld.get(key, lambda: self.unheld(targets, angled, previous))

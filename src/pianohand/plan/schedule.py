@@ -1,8 +1,8 @@
 """When each note's press starts, sounds, lifts and ends (pure numpy).
 
-Each chord is played at its time; a note sounds at its chord's time plus its written
-offset within the chord, scaled by the tempo factor, and lasts its written duration scaled
-the same. Its press starts its press delay before the onset; its finger lifts the release
+Each note sounds at the plan time of its written onset and ends at the plan time of its
+written offset (:class:`~pianohand.plan.tempo.Timeline`: a note held through a passage the
+hand slows down lasts longer). Its press starts its press delay before the onset; its finger lifts the release
 delay before the offset, so that the note-off lands on it. A note whose finger (or hand)
 a later chord needs is released in time for that chord's move: its recovery (the lift, or
 the longest release delay measured when the key lingers) and SETTLE before the move.
@@ -16,7 +16,7 @@ import numpy as np
 
 from pianohand.keyboard.notes import note_name
 from pianohand.plan.durations import LEAD_IN, MIN_HOLD, SETTLE
-from pianohand.plan.tempo import chord_press_delays
+from pianohand.plan.tempo import Timeline, chord_press_delays
 from pianohand.plan.types import Adjustment, Build, PlannedNote
 from pianohand.press.params import PressParams
 from pianohand.press.profile import HOLD_EASE
@@ -41,18 +41,19 @@ def release_delay(params: PressParams, long_hold: float, sounding: float) -> flo
     return r
 
 
-def schedule(built: Build, at: np.ndarray, factor: float, lift_time: float) -> list[PlannedNote]:
-    """Every note of ``built`` at its chord's time ``at`` (relative), held ``factor`` times as
-    long as written, after the lead-in."""
+def schedule(built: Build, timeline: Timeline, lift_time: float) -> list[PlannedNote]:
+    """Every note of ``built`` at the plan times ``timeline`` gives its written times, after
+    the lead-in."""
     chords, notes, note_chord, params = built.chords, built.notes, built.note_chord, built.params
     delays, release_delays = built.press_delays, built.release_delays
+    at = timeline.times
     origin = LEAD_IN + max(delays) - float(np.min(at))
     chord_delay = chord_press_delays(note_chord, delays, len(chords))
     back = recovery(params, release_delays, lift_time)
     planned = []
     for i, n in enumerate(notes):
-        onset = origin + at[note_chord[i]] + factor * (n.onset - chords[note_chord[i]].onset)
-        offset = onset + factor * n.duration
+        onset = origin + float(timeline.at(n.onset))
+        offset = timeline.end(n.onset, onset, n.duration)
         shortened = 0.0
         k = built.need_by[i]
         if k is not None:

@@ -1,12 +1,14 @@
-"""What the hand needs between chords, and the tempo factor that gives it (pure numpy).
+"""What the hand needs between chords, and when it plays them (pure numpy).
 
-The score's onsets are scaled by one factor λ for the whole piece (thesis eq. 3.5-3.6: the
-shortest whole note every segment fits into). Each requirement says ``λ · written ≥
-required`` for a segment between two chords: a chord's press needs the previous chord
-sounded and the hand moved and settled; a note whose finger (or hand) a later chord needs
-must have sounded MIN_HOLD, lifted and recovered before that chord's move. Written
-durations are not requirements: a note is released early, and the report says so, when a
-later chord needs its finger.
+The written times are the constraints. Each requirement says ``t[b] - t[a] ≥ required``
+for two chords: a chord's press needs the previous chord sounded and the hand moved and
+settled; a note whose finger (or hand) a later chord needs must have sounded MIN_HOLD,
+lifted and recovered before that chord's move. :func:`paced` plays every chord its written
+interval after the one before unless a requirement needs more: the piece slows down only
+there, by as much as that requirement needs. The thesis' uniform scaling (eq. 3.5-3.6) stays
+as :func:`fastest_factor`: the one factor λ on every written interval that fits all of them.
+Written durations are not requirements: a note is released early, and the report says so,
+when a later chord needs its finger.
 """
 
 from __future__ import annotations
@@ -18,22 +20,51 @@ from dataclasses import dataclass
 import numpy as np
 
 from pianohand.errors import ConfigError
+from pianohand.keyboard.notes import note_name
 from pianohand.motion.timing import whole_note_length
 from pianohand.plan.durations import AFTER_HIT, MIN_HOLD, MIN_IOI, SETTLE
-from pianohand.plan.types import Chord, TempoError
+from pianohand.plan.types import Adjustment, Chord, Requirements, TempoError
 from pianohand.score.score import Note
 
 
 @dataclass(frozen=True, eq=False)
-class Requirements:
-    """``λ · written[j] ≥ required[j]`` for the segment from chord ``pairs[j][0]`` to chord
-    ``pairs[j][1]``; per note, the first later chord that needs its finger or moves the
-    hand (None: none does), before which it must be released."""
+class Pacing:
+    """Chord times (from the first) and, per chord, the segment (an index into the
+    requirements) that held it back beyond its written interval (-1: none did)."""
 
-    required: np.ndarray
-    written: np.ndarray
-    pairs: list[tuple[int, int]]
-    need_by: list[int | None]
+    times: np.ndarray
+    cause: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Timeline:
+    """Written time to plan time: the chords written at ``onsets`` play at ``times``,
+    linearly in between and at ``rate`` seconds per written second after the last; with
+    ``durations`` False a note lasts ``rate`` times its written duration wherever it is."""
+
+    onsets: np.ndarray
+    times: np.ndarray
+    rate: float
+    durations: bool = True
+
+    def at(self, t: "float | np.ndarray") -> np.ndarray:
+        """Plan times of written times ``t``."""
+        t = np.asarray(t, dtype=float)
+        last = self.onsets[-1]
+        inside = np.interp(t, self.onsets, self.times)
+        return np.where(t > last, self.times[-1] + self.rate * (t - last), inside)
+
+    def end(self, onset: float, plan_onset: float, duration: float) -> float:
+        """The plan time a note written at ``onset`` for ``duration`` s ends (it sounds at ``plan_onset``)."""
+        if not self.durations:
+            return plan_onset + self.rate * duration
+        return float(self.at(onset + duration)) + plan_onset - float(self.at(onset))
+
+    @property
+    def factor(self) -> float:
+        """Played length / written length, first chord to last (``rate`` for one chord)."""
+        span = float(self.onsets[-1] - self.onsets[0])
+        return float(self.times[-1] - self.times[0]) / span if span > 1e-9 else self.rate
 
 
 def tempo_mode(tempo: "str | float") -> tuple[str, float | None]:
@@ -66,12 +97,13 @@ def requirements(
     chord_delay = chord_press_delays(note_chord, delays, len(chords))
     onset = np.array([c.onset for c in chords])
     move = np.array([c.move_time for c in chords])
-    required, written, pairs = [], [], []
+    required, written, pairs, freed = [], [], [], []
     for k in range(1, len(chords)):
         # Without a move the fingers press independently; onsets stay MIN_IOI apart.
         required.append(max(MIN_IOI, AFTER_HIT + move[k] + SETTLE + chord_delay[k] if move[k] > 0 else 0.0))
         written.append(onset[k] - onset[k - 1])
         pairs.append((k - 1, k))
+        freed.append(None)
     need_by = _needed_by(chords, notes, note_chord, move)
     for i, k in enumerate(need_by):
         if k is not None:
@@ -79,7 +111,8 @@ def requirements(
             required.append(MIN_HOLD + recovery[i] + move[k] + SETTLE + chord_delay[k])
             written.append(onset[k] - notes[i].onset)
             pairs.append((note_chord[i], k))
-    return Requirements(np.array(required), np.array(written), pairs, need_by)
+            freed.append(i)
+    return Requirements(np.array(required), np.array(written), pairs, need_by, freed)
 
 
 def _needed_by(chords: list[Chord], notes: list[Note], note_chord: list[int], move: np.ndarray) -> list[int | None]:
@@ -129,13 +162,56 @@ def tempo_factor(fastest: float, want: float | None, written_bpm: float, strict:
     return want
 
 
+def paced(onsets: np.ndarray, rate: float, required: np.ndarray, pairs: list[tuple[int, int]]) -> Pacing:
+    """Chord times (from the first): each chord ``rate`` times its written interval after
+    the one before, later only where a requirement ``t[b] - t[a] ≥ required`` needs it
+    (pairs run forward: a < b); what a chord is held back delays every chord after it.
+    With ``rate`` 0, every chord as soon as the hand can."""
+    n = len(onsets)
+    t = rate * (np.asarray(onsets, dtype=float) - float(onsets[0]))
+    cause = np.full(n, -1)
+    into: dict[int, list[tuple[int, float, int]]] = {}
+    for j, ((a, b), r) in enumerate(zip(pairs, required)):
+        into.setdefault(b, []).append((a, float(r), j))
+    delay = 0.0
+    for b in range(1, n):
+        t[b] += delay
+        for a, r, j in into.get(b, ()):
+            if t[a] + r > t[b] + 1e-9:
+                delay += t[a] + r - t[b]
+                t[b], cause[b] = t[a] + r, j
+    return Pacing(t, cause)
+
+
+def slowdowns(
+    chords: list[Chord], notes: list[Note], needs: Requirements, pacing: Pacing, rate: float, leaders: dict[int, str]
+) -> list[Adjustment]:
+    """Each chord the hand plays later than its written interval after the one before, by
+    how much and why (``leaders``: the joint leading each chord's move), for the report."""
+    out = []
+    for b in np.flatnonzero(pacing.cause >= 0):
+        b, j = int(b), int(pacing.cause[b])
+        late = pacing.times[b] - pacing.times[b - 1] - rate * (chords[b].onset - chords[b - 1].onset)
+        if late < 1e-3:
+            continue
+        move = chords[b].move_time
+        moving = f"the hand's move into it takes {move * 1e3:.0f} ms ({leaders.get(b, 'its joints at their limits')})"
+        i = needs.notes[j]
+        if i is not None:
+            why = f"finger {notes[i].finger} must first lift from {note_name(notes[i].pitch)} and come to rest"
+            why += f", and {moving}" if move > 0 else ""
+        elif move > 0:
+            why = moving
+        else:
+            why = f"onsets stay at least {MIN_IOI * 1e3:.0f} ms apart"
+        names = " ".join(note_name(n.pitch) for n in chords[b].notes)
+        out.append(
+            Adjustment("slowed", b, f"{names} at {chords[b].onset:.2f} s played {late * 1e3:.0f} ms late: {why}")
+        )
+    return out
+
+
 def earliest(n_chords: int, required: np.ndarray, pairs: list[tuple[int, int]]) -> np.ndarray:
     """Chord times (from the first) when each chord is played as soon as every requirement
     ``t[b] - t[a] ≥ required`` allows (pairs run forward: a < b)."""
-    t = np.zeros(n_chords)
-    into: dict[int, list[tuple[int, float]]] = {}
-    for (a, b), r in zip(pairs, required):
-        into.setdefault(b, []).append((a, float(r)))
-    for b in range(1, n_chords):
-        t[b] = max(t[a] + r for a, r in into[b])
-    return t
+    return paced(np.zeros(n_chords), 0.0, required, pairs).times

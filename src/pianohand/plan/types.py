@@ -14,8 +14,9 @@ from pianohand.press.params import PressParams
 from pianohand.score.score import Note, Skip
 
 #: What an adjustment changed: another fingering, a hand press, a fault a rehearsal heard,
-#: a velocity outside the finger's range, a note released before its written offset.
-AdjustmentKind = Literal["refingered", "hand press", "rehearsal", "velocity", "early release"]
+#: a velocity outside the finger's range, a note released before its written offset, a
+#: chord played later than written because the hand needs the time.
+AdjustmentKind = Literal["refingered", "hand press", "rehearsal", "velocity", "early release", "slowed"]
 
 
 class TempoError(PianohandError):
@@ -60,12 +61,26 @@ class Chord:
 
 
 @dataclass(frozen=True, eq=False)
+class Requirements:
+    """``t[b] - t[a] ≥ required[j]`` for the segment ``pairs[j] = (a, b)``, written
+    ``written[j]`` s long; ``notes[j]``: the note whose finger the segment frees (None: the
+    chord before ``b`` and the move into it); per note, the first later chord that needs its
+    finger or moves the hand (None: none does), before which it must be released."""
+
+    required: np.ndarray
+    written: np.ndarray
+    pairs: list[tuple[int, int]]
+    need_by: list[int | None]
+    notes: list[int | None]
+
+
+@dataclass(frozen=True, eq=False)
 class Build:
     """A piece built in one way: the chords kept (placed, with their moves), their notes
     with each note's chord index, press parameters, press delays and release delays, the
     notes skipped and the adjustments, whether chords share hand positions, how many stand
     off their press poses, each note's next chord that needs its finger (it must be
-    released before), the earliest chord times, and the fastest tempo factor."""
+    released before), what the hand needs in time, and the fastest tempo factor."""
 
     chords: list[Chord]
     notes: list[Note]
@@ -78,7 +93,7 @@ class Build:
     hand_positions: bool
     untrained: int
     need_by: list[int | None]
-    earliest: np.ndarray
+    needs: Requirements
     fastest: float
 
 
@@ -108,7 +123,7 @@ class Plan:
     ctrl: np.ndarray  # (T, nu) actuator references for the scene
     notes: tuple[PlannedNote, ...]
     skipped: tuple[Skip, ...]
-    tempo_factor: float  # λ: played durations / written durations
+    tempo_factor: float  # played length / written length (first chord to last)
     written_tempo: float  # BPM
     tempo_mode: str
     fastest_factor: float  # the smallest λ the hand allows

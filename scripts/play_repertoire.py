@@ -1,0 +1,101 @@
+"""Play every MIDI file of a folder as `pianohand play` does and print a table per piece.
+
+Per piece: note F1 at 50 ms against the score as written (a skipped note is a miss) and
+against the plan, the tempo factor (played length / written length; 1.0 is the written
+tempo), onset error (median / p95 over matched notes), velocity MAE, the notes skipped by
+reason, the places slowed down for the hand, planning time per note and the simulation's
+real-time factor; then the means. A file that cannot be played gets its one-line error.
+
+Usage: python scripts/play_repertoire.py [FOLDER ...] [--tempo score|max|BPM] [--uniform]
+(default: ../shared/repertoire/one-hand beside the project).
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from pianohand.errors import PianohandError
+from pianohand.performance import PlayOptions, play
+
+DEFAULT = Path(__file__).resolve().parents[2] / "shared" / "repertoire" / "one-hand"
+COLUMNS = (
+    "piece",
+    "notes",
+    "F1 50 ms (written / plan)",
+    "tempo factor",
+    "onset error median / p95 ms",
+    "velocity MAE",
+    "skipped",
+    "slowed",
+    "planning ms/note",
+    "sim × real time",
+)
+
+
+def row(path: Path, options: PlayOptions) -> tuple[list[str], dict | None]:
+    """The table row of one file, and its figures for the means (None: it failed)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            perf = play(path, tmp, options)
+        except PianohandError as exc:
+            return [path.stem, "", f"error: {exc}"] + [""] * (len(COLUMNS) - 3), None
+    r, plan = perf.report, perf.plan
+    slowed = sum(1 for a in plan.adjustments if a.kind == "slowed")
+    o = r.onset_error_ms
+    figures = {
+        "f1": r.note_f1_50ms.f1,
+        "f1_plan": r.note_f1_plan_50ms.f1,
+        "tempo": r.tempo_factor,
+        "median": o["median"],
+        "p95": o["p95"],
+        "mae": r.velocity_mae,
+        "ms_per_note": 1e3 * r.planning_seconds / max(r.notes_planned, 1),
+        "realtime": r.realtime_factor,
+    }
+    cells = [
+        path.stem,
+        str(r.notes_written),
+        f"{r.note_f1_50ms.f1:.3f} / {r.note_f1_plan_50ms.f1:.3f}",
+        f"{r.tempo_factor:.2f}",
+        f"{o['median']:.1f} / {o['p95']:.1f}",
+        f"{r.velocity_mae:.2f}",
+        ", ".join(f"{v} {k}" for k, v in r.skipped.items()) or "0",
+        str(slowed),
+        f"{figures['ms_per_note']:.1f}",
+        f"{r.realtime_factor:.1f}",
+    ]
+    return cells, figures
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folders", nargs="*", type=Path, default=[DEFAULT])
+    ap.add_argument("--tempo", default="score")
+    ap.add_argument("--uniform", action="store_true", help="the thesis' uniform scaling")
+    args = ap.parse_args()
+    options = PlayOptions(tempo=args.tempo, uniform=args.uniform)
+    files = sorted(f for folder in args.folders for f in folder.glob("*.mid"))
+    if not files:
+        raise SystemExit(f"no MIDI files in {', '.join(map(str, args.folders))}: pass a folder of .mid files")
+    print("| " + " | ".join(COLUMNS) + " |")
+    print("|" + "---|" * len(COLUMNS))
+    done = []
+    for f in files:
+        cells, figures = row(f, options)
+        print("| " + " | ".join(cells) + " |", flush=True)
+        if figures is not None:
+            done.append(figures)
+    if done:
+        m = {k: float(np.mean([d[k] for d in done])) for k in done[0]}
+        print(
+            f"| mean of {len(done)} of {len(files)} | | {m['f1']:.3f} / {m['f1_plan']:.3f} | {m['tempo']:.2f} | "
+            f"{m['median']:.1f} / {m['p95']:.1f} | {m['mae']:.2f} | | | {m['ms_per_note']:.1f} | {m['realtime']:.1f} |"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,92 @@
+"""Real music and awkward input never reach a traceback (pianohand.performance.play).
+
+Every file of ``../shared/repertoire`` (real pieces from the music21 corpus, one- and
+two-hand) is played by the one hand, unrehearsed to keep the suite short: each plays, or
+stops with one clear line. Edge cases of MIDI input play cleanly.
+"""
+
+from pathlib import Path
+
+import mido
+import pytest
+
+from pianohand.errors import PianohandError
+from pianohand.performance import PlayOptions, play
+
+REPERTOIRE = Path(__file__).resolve().parents[2] / "shared" / "repertoire"
+PIECES = sorted(REPERTOIRE.glob("*/*.mid"))
+
+
+def _write(path: Path, events: list[tuple[int, mido.Message]], ticks_per_beat: int = 480) -> Path:
+    """A one-track MIDI file at 120 BPM from (tick, message) events."""
+    mid = mido.MidiFile(ticks_per_beat=ticks_per_beat)
+    track = mido.MidiTrack()
+    mid.tracks.append(track)
+    track.append(mido.MetaMessage("set_tempo", tempo=500000, time=0))
+    now = 0
+    for tick, msg in sorted(events, key=lambda e: e[0]):
+        track.append(msg.copy(time=tick - now))
+        now = tick
+    mid.save(path)
+    return path
+
+
+def _on(pitch: int, velocity: int = 64) -> mido.Message:
+    return mido.Message("note_on", note=pitch, velocity=velocity)
+
+
+def _off(pitch: int) -> mido.Message:
+    return mido.Message("note_off", note=pitch, velocity=0)
+
+
+EDGE_CASES = {
+    # C4 struck again while it still sounds, then D4: three notes, each struck.
+    "same pitch overlapping": (
+        [(0, _on(60)), (240, _on(60)), (480, _off(60)), (720, _off(60)), (960, _on(62)), (1200, _off(62))],
+        3,
+    ),
+    # A D4 grace note 10 ticks (10 ms) before E4, then F4.
+    "grace note": ([(0, _on(62)), (10, _off(62)), (10, _on(64)), (480, _off(64)), (480, _on(65)), (960, _off(65))], 3),
+    # Note-ons with velocity 0 end the notes.
+    "note-on velocity 0 as note-off": ([(0, _on(60)), (240, _on(60, 0)), (240, _on(62)), (480, _on(62, 0))], 2),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", list(EDGE_CASES))
+def test_edge_cases_play_every_note(tmp_path, case):
+    events, written = EDGE_CASES[case]
+    perf = play(_write(tmp_path / "case.mid", events), tmp_path / "out", PlayOptions())
+    r = perf.report
+    assert r.notes_written == written and r.notes_played == written
+    assert r.note_f1_50ms.f1 == 1.0
+
+
+@pytest.mark.slow
+def test_notes_shorter_than_a_key_repeats_are_one_strike_each_chord(tmp_path):
+    # Eight E4s 12.5 ms apart: within one chord's 30 ms they are one note written twice.
+    events = [(i * 12, _on(64)) for i in range(8)] + [(i * 12 + 6, _off(64)) for i in range(8)]
+    perf = play(_write(tmp_path / "case.mid", events), tmp_path / "out", PlayOptions())
+    r = perf.report
+    assert r.skipped == {"duplicate": 5} and r.notes_written == r.notes_played == 3
+    assert r.note_f1_50ms.f1 == 1.0
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not PIECES, reason="../shared/repertoire is not beside the project")
+def test_every_piece_of_the_repertoire_plays_or_says_why(tmp_path):
+    played = {}
+    for i, piece in enumerate(PIECES):
+        try:
+            perf = play(piece, tmp_path / str(i), PlayOptions(rehearse=False))
+        except PianohandError as exc:  # a clear one-line error is allowed; a traceback is not
+            assert "\n" not in str(exc) and str(exc)
+            continue
+        r = perf.report
+        played[piece.stem] = r
+        assert r.notes_written == r.notes_planned + sum(v for k, v in r.skipped.items() if k != "duplicate")
+        assert 0.0 < r.note_f1_50ms.f1 <= r.note_f1_plan_50ms.f1 + 1e-12
+        assert r.tempo_factor >= 1.0 - 1e-9  # never faster than written
+    one_hand = [p.stem for p in PIECES if p.parent.name == "one-hand"]
+    assert set(one_hand) <= set(played)  # every melody plays
+    assert min(played[p].note_f1_50ms.f1 for p in one_hand) >= 0.9
