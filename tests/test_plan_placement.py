@@ -81,6 +81,9 @@ def test_hand_positions_play_every_note_from_a_trained_pose(planner):
             (c.move is None) == (b.pose is c.pose) for b, c in zip(built.chords, built.chords[1:])
         )
     )
+    assert built.fastest < 1.0  # faster than written
+    # The fastest plan (in positions, or note by note with the fingers of a position
+    # coming down while others play, whichever is faster) misses no note either.
     plan = planner.plan(score, tempo="max")
-    assert plan.hand_positions and plan.tempo_factor < 1.0
+    assert plan.tempo_factor <= built.fastest + 1e-9
     assert evaluate(plan, simulate(plan, planner.scene)).note_f1_50ms.f1 == 1.0

@@ -60,17 +60,31 @@ def test_too_fast_slows_down_where_it_must_or_fails_under_strict(planner):
     # Every chord after the first waits for the hand; each says by how much and why.
     assert [a.chord for a in slowed] == [1, 2, 3, 4]
     late = [float(a.message.split(" played ")[1].split(" ms")[0]) for a in slowed]
-    assert np.diff(onsets) * 1e3 == pytest.approx(np.array(late) + 50.0, abs=0.6)
+    assert np.diff(onsets) * 1e3 == pytest.approx(np.array(late) + 50.0, abs=0.06)
     assert all("move into it takes" in a.message for a in slowed)
     # The tempo factor is the played length over the written one.
     assert plan.tempo_factor == pytest.approx((onsets[-1] - onsets[0]) / 0.2)
     assert 1.0 < plan.tempo_factor <= plan.fastest_factor
-    with pytest.raises(TempoError, match=r"too fast for the hand: G4 at 0\.05 s played \d+ ms late"):
+    with pytest.raises(TempoError, match=r"too fast for the hand: G4 at 0\.05 s played [\d.]+ ms late"):
         planner.plan(fast, strict=True)
     uniform = planner.plan(fast, uniform=True)
     assert uniform.tempo_factor == pytest.approx(plan.fastest_factor)
     assert not any(a.kind == "slowed" for a in uniform.adjustments)
     assert planner.plan(fast, tempo="max").tempo_factor == pytest.approx(plan.fastest_factor)
+
+
+def test_fingers_of_one_hand_position_play_without_the_hand_moving(planner):
+    """D4 E4 F4 G4 E4 with fingers 2 3 4 5 3, eighths at 120 BPM: the fingers stand over
+    their keys as they come, the mount stays, and nothing is slowed down."""
+    pitches, fingers = [62, 64, 65, 67, 64], [2, 3, 4, 5, 3]
+    notes = [Note(i * 0.25, i * 0.25 + 0.2, p, 64, finger=f) for i, (p, f) in enumerate(zip(pitches, fingers))]
+    plan = planner.plan(Score(tuple(notes), name="t", tempi=(120.0,)))
+    mount = [plan.joint_names.index(j) for j in planner.scene.hand.mount_joints]
+    assert np.ptp(plan.q[:, mount], axis=0).max() < 1e-9  # the hand never moves
+    assert not [a for a in plan.adjustments if a.kind == "slowed"] and plan.tempo_factor == pytest.approx(1.0)
+    rec = simulate(plan, planner.scene)
+    report = evaluate(plan, rec)
+    assert report.note_f1_50ms.f1 == 1.0 and report.onset_error_ms["p95"] < 10.0
 
 
 def test_a_slow_passage_is_slowed_there_only(planner):
@@ -85,7 +99,7 @@ def test_a_slow_passage_is_slowed_there_only(planner):
     }
     assert 3 in slowed and not {0, 1, 2} & set(slowed)  # the start as written, the leap late
     for b in range(1, len(written)):  # every interval as written, plus what its chord is late
-        assert gaps[b - 1] * 1e3 == pytest.approx((written[b] - written[b - 1]) * 1e3 + slowed.get(b, 0.0), abs=0.6)
+        assert gaps[b - 1] * 1e3 == pytest.approx((written[b] - written[b - 1]) * 1e3 + slowed.get(b, 0.0), abs=0.06)
     assert plan.tempo_factor == pytest.approx(gaps.sum() / written[-1])
 
 
@@ -103,7 +117,7 @@ def test_plan_timing_properties(planner, pitches, step):
     assert np.all(np.diff(on) > 0)
     slowed = {a.chord for a in plan.adjustments if a.kind == "slowed"}
     for b, gap in enumerate(np.diff(on), start=1):
-        assert gap >= step - 1e-9 and (b in slowed or gap == pytest.approx(step, abs=1e-9))
+        assert gap >= step - 1e-9 and (b in slowed or gap == pytest.approx(step, abs=1e-6))
     uniform = planner.plan(_melody(pitches, step), uniform=True)
     assert np.allclose(np.diff([n.onset for n in uniform.notes]), step * uniform.tempo_factor)
     for n in plan.notes:

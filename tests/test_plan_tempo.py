@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from pianohand.errors import ConfigError
 from pianohand.motion.trajectory import JointTrajectory
-from pianohand.plan.durations import AFTER_HIT, MIN_HOLD, MIN_IOI, SETTLE
+from pianohand.plan.durations import AFTER_HIT, FINGER_SETTLE, MIN_HOLD, MIN_IOI, SETTLE
 from pianohand.plan.tempo import (
     Timeline,
     chord_press_delays,
@@ -55,6 +55,26 @@ def test_requirements_of_a_move_and_of_fingers_needed_again():
     assert r.required[2] == pytest.approx(MIN_HOLD + 0.09 + 0.2 + SETTLE + 0.15)
     assert r.required[3] == pytest.approx(MIN_HOLD + 0.08 + 0.2 + SETTLE + 0.15)
     assert r.written.tolist() == pytest.approx([0.5, 0.5, 1.0, 0.5])
+
+
+def test_a_finger_coming_down_while_the_hand_stays_moves_as_the_chord_before_presses():
+    """C4 (finger 2), then D4 (finger 3 comes down over it, the hand stays), then C4 (finger 2)."""
+    notes = [Note(0.0, 0.2, 60, 64, finger=2), Note(0.25, 0.45, 62, 64, finger=3), Note(0.5, 0.7, 60, 64, finger=2)]
+    chords = [
+        Chord((notes[0],), 0.0),
+        Chord((notes[1],), 0.25, move=_move(0.15), finger_move=(3,)),
+        Chord((notes[2],), 0.5),
+    ]
+    delays, back = np.array([0.10, 0.12, 0.15]), np.array([0.09, 0.08, 0.07])
+    r = requirements(chords, notes, [0, 1, 2], delays, back)
+    # C4 need not be released for finger 3's move: only for its own finger's next press.
+    assert r.need_by == [2, None, None]
+    assert r.required[0] == pytest.approx(0.15 + FINGER_SETTLE - SETTLE + 0.12 - 0.10)  # no AFTER_HIT, no wait
+    assert r.required[1] == MIN_IOI
+    assert r.required[2] == pytest.approx(MIN_HOLD + 0.09 + SETTLE + 0.15)
+    # Were finger 3 sounding, the move would need it up first: a finger moved counts as needed.
+    moved_own = [Chord((notes[0],), 0.0), Chord((notes[1],), 0.25, move=_move(0.15), finger_move=(2, 3)), chords[2]]
+    assert requirements(moved_own, notes, [0, 1, 2], delays, back).need_by == [1, None, None]
 
 
 def test_a_note_held_through_a_move_is_needed_by_the_chord_after():

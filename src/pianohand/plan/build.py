@@ -64,12 +64,27 @@ class Builder:
 
     def moves(self, chords: list[Chord]) -> list[Chord]:
         """``chords`` with the move into each pose from the one before (none where the
-        pose is the same); into and out of a hand press the hand goes over the keys."""
+        pose is the same), and the fingers it moves where the hand stays; into and out of
+        a hand press the hand goes over the keys."""
         out = chords[:1]
         for before, chord in zip(chords, chords[1:]):
             if before.pose is chord.pose:
                 out.append(chord)
                 continue
             over = chord.hand_press is not None or before.hand_press is not None
-            out.append(replace(chord, move=self.mover.move(before.pose, chord.pose, over)))
+            move = self.mover.move(before.pose, chord.pose, over)
+            out.append(
+                replace(chord, move=move, finger_move=None if over else self.finger_move(before.pose, chord.pose))
+            )
         return out
+
+    def finger_move(self, a: np.ndarray, b: np.ndarray) -> tuple[int, ...] | None:
+        """The fingers whose joints differ from pose ``a`` to ``b`` when nothing else does
+        (the hand stays), else None."""
+        fingers = self.mover.joints.fingers
+        changed = np.abs(b - a) > 1e-9
+        hand = np.ones(len(a), bool)
+        hand[[i for idx in fingers.values() for i in idx]] = False
+        if changed[hand].any():
+            return None
+        return tuple(f for f, idx in fingers.items() if changed[idx].any())

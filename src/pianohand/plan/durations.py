@@ -4,6 +4,7 @@ CONTROL_RATE = 500.0  # Hz of the sampled joint reference
 LEAD_IN = 0.4  # at the first pose before the first press starts
 TAIL = 0.4  # after the last note-off
 SETTLE = 0.04  # between arriving at a pose and a press starting from it
+FINGER_SETTLE = 0.04  # between a finger coming down over its key (the hand staying) and its press
 AFTER_HIT = 0.01  # after a chord's note-ons before the hand may move on
 MIN_HOLD = 0.03  # a note sounds at least this long before its finger may lift
 MIN_IOI = 0.05  # between consecutive onsets at the fastest (distinct notes, not a smear)

@@ -1,6 +1,9 @@
 """Choosing a chord's hover pose.
 
-One finger with nothing held: its press pose (the pose its press model learned from).
+Where the hand already stands right for the chord's fingers in their press poses (a finger
+of the same hand position), it stays: the fingers' joints from their press poses on the
+previous pose. Else, one finger with nothing held: its press pose (the pose its press model
+learned from).
 Several fingers: their press poses combined when they stand in one hand position; with the
 thumb, the fingers combined and the thumb brought to its key by IK; else an IK solve with
 every finger over its key, from the first finger's press pose. Fingers holding keys down
@@ -68,6 +71,11 @@ class PoseChooser:
         ``previous``, keeping the ``held`` notes ({finger: note index}) down if it can (not
         those whose finger ``targets`` gives a new key: they are released before the move)."""
         held = {f: i for f, i in held.items() if f not in targets}
+        if not held and previous is not None and not angled:
+            # Where the hand already stands right for the new fingers in their press poses, it stays.
+            stay = self.composite(previous, targets)
+            if stay is not None and all(self.in_press_pose(stay, _at(f, k)) for f, k in targets.items()):
+                return PoseChoice(stay)
         if not (held and previous is not None):
             key = (tuple(sorted(targets.items())), tuple(sorted(angled)))
             return self._unheld.get(key, lambda: self.unheld(targets, angled, previous))
@@ -154,3 +162,8 @@ class PoseChooser:
             and float(np.linalg.norm(self.ik.fingertip(pose, note.finger) - self.ik.fingertip(own, note.finger)))
             < COMPOSITE_TOLERANCE
         )
+
+
+def _at(finger: int, pitch: int) -> Note:
+    """A note of ``pitch`` for ``finger`` (only the two matter to a pose)."""
+    return Note(0.0, 1.0, pitch, 64, finger=finger)

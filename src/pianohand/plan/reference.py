@@ -1,8 +1,9 @@
 """Sampling the joint reference: poses, moves and presses at the control rate.
 
 The hand holds each chord's pose and moves into the next one so that the move ends SETTLE
-before that chord's first press. Presses go on top, as offsets from the pose: a hand press
-lowers the mount and flexes the fingers a little (:mod:`pianohand.press.hand`); a finger
+(FINGER_SETTLE where only fingers move) before that chord's first press. Presses go on
+top, as offsets from the pose: a hand press lowers the mount and flexes the fingers a
+little (:mod:`pianohand.press.hand`); a finger
 press follows its press profile (:mod:`pianohand.press.profile`), moving its joints as it
 did from its own press pose. A finger spread sideways in another pose sweeps its tip along
 the keyboard as it flexes; its abduction (J4) then follows the press, so that the tip moves
@@ -18,7 +19,7 @@ import numpy as np
 
 from pianohand.ik import HandIK
 from pianohand.ik.poses import PressPoses
-from pianohand.plan.durations import SETTLE, TAIL
+from pianohand.plan.durations import TAIL
 from pianohand.plan.joints import JointMap, joints_of
 from pianohand.plan.poses import PoseChooser
 from pianohand.plan.types import Chord, PlannedNote
@@ -29,8 +30,9 @@ from pianohand.score.score import Note
 
 
 def poses_and_moves(chords: list[Chord], planned: list[PlannedNote], times: np.ndarray) -> np.ndarray:
-    """Each pose held, and the move into it ending SETTLE before its chord's first
-    press; where a later move begins before an earlier one is done, the later one."""
+    """Each pose held, and the move into it ending SETTLE (FINGER_SETTLE for a finger move)
+    before its chord's first press; where a later move begins before an earlier one is
+    done, the later one."""
     q = np.tile(chords[0].pose, (times.size, 1))
     starts: dict[int, float] = {}
     for p in planned:
@@ -38,7 +40,7 @@ def poses_and_moves(chords: list[Chord], planned: list[PlannedNote], times: np.n
     moving = [k for k in range(1, len(chords)) if chords[k].move is not None]
     if not moving:
         return q
-    ends = [starts[k] - SETTLE for k in moving]
+    ends = [starts[k] - chords[k].settle for k in moving]
     begins = [e - chords[k].move.duration for k, e in zip(moving, ends)]
     first, arrive = np.searchsorted(times, begins), np.searchsorted(times, ends)
     # Each sample follows the last move begun by then: a move's samples run until a later one begins.

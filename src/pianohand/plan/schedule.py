@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from pianohand.keyboard.notes import note_name
-from pianohand.plan.durations import LEAD_IN, MIN_HOLD, SETTLE
+from pianohand.plan.durations import LEAD_IN, MIN_HOLD
 from pianohand.plan.tempo import Timeline, chord_press_delays
 from pianohand.plan.types import Adjustment, Build, PlannedNote
 from pianohand.press.params import PressParams
@@ -57,7 +57,9 @@ def schedule(built: Build, timeline: Timeline, lift_time: float) -> list[Planned
         shortened = 0.0
         k = built.need_by[i]
         if k is not None:
-            latest = origin + at[k] - chord_delay[k] - chords[k].move_time - SETTLE - back[i] + release_delays[i]
+            latest = (
+                origin + at[k] - chord_delay[k] - chords[k].move_time - chords[k].settle - back[i] + release_delays[i]
+            )
             if offset > latest:
                 shortened = offset - latest
                 offset = latest

@@ -99,8 +99,13 @@ def requirements(
     move = np.array([c.move_time for c in chords])
     required, written, pairs, freed = [], [], [], []
     for k in range(1, len(chords)):
-        # Without a move the fingers press independently; onsets stay MIN_IOI apart.
-        required.append(max(MIN_IOI, AFTER_HIT + move[k] + SETTLE + chord_delay[k] if move[k] > 0 else 0.0))
+        # Without a move the fingers press independently; onsets stay MIN_IOI apart. Fingers
+        # that move while the hand stays do so while the chord before presses.
+        if move[k] > 0 and chords[k].finger_move is not None:
+            need = move[k] + chords[k].settle - chords[k - 1].settle + chord_delay[k] - chord_delay[k - 1]
+        else:
+            need = AFTER_HIT + move[k] + SETTLE + chord_delay[k] if move[k] > 0 else 0.0
+        required.append(max(MIN_IOI, need))
         written.append(onset[k] - onset[k - 1])
         pairs.append((k - 1, k))
         freed.append(None)
@@ -108,7 +113,7 @@ def requirements(
     for i, k in enumerate(need_by):
         if k is not None:
             # The finger comes to rest at its hover pose (SETTLE) before it presses again.
-            required.append(MIN_HOLD + recovery[i] + move[k] + SETTLE + chord_delay[k])
+            required.append(MIN_HOLD + recovery[i] + move[k] + chords[k].settle + chord_delay[k])
             written.append(onset[k] - notes[i].onset)
             pairs.append((note_chord[i], k))
             freed.append(i)
@@ -116,15 +121,16 @@ def requirements(
 
 
 def _needed_by(chords: list[Chord], notes: list[Note], note_chord: list[int], move: np.ndarray) -> list[int | None]:
-    """Per note, the first later chord it is not held through that needs its finger or
-    moves the hand. A note is held through the chords right after its own, if any."""
+    """Per note, the first later chord it is not held through that needs its finger (to
+    press, or to move while the hand stays) or moves the hand. A note is held through the
+    chords right after its own, if any."""
     n = len(chords)
     next_move = [n] * (n + 1)
     for k in range(n - 1, 0, -1):
-        next_move[k] = k if move[k] > 0 else next_move[k + 1]
+        next_move[k] = k if move[k] > 0 and chords[k].finger_move is None else next_move[k + 1]
     uses: dict[int, list[int]] = {}
     for k, c in enumerate(chords):
-        for f in c.fingers:
+        for f in sorted(set(c.fingers) | set(c.finger_move or ())):  # pressed, or moved while the hand stays
             uses.setdefault(f, []).append(k)
     held = [set(c.held) for c in chords]
     out: list[int | None] = []
@@ -192,7 +198,7 @@ def slowdowns(
     for b in np.flatnonzero(pacing.cause >= 0):
         b, j = int(b), int(pacing.cause[b])
         late = pacing.times[b] - pacing.times[b - 1] - rate * (chords[b].onset - chords[b - 1].onset)
-        if late < 1e-3:
+        if late < 1e-6:
             continue
         move = chords[b].move_time
         moving = f"the hand's move into it takes {move * 1e3:.0f} ms ({leaders.get(b, 'its joints at their limits')})"
@@ -206,7 +212,7 @@ def slowdowns(
             why = f"onsets stay at least {MIN_IOI * 1e3:.0f} ms apart"
         names = " ".join(note_name(n.pitch) for n in chords[b].notes)
         out.append(
-            Adjustment("slowed", b, f"{names} at {chords[b].onset:.2f} s played {late * 1e3:.0f} ms late: {why}")
+            Adjustment("slowed", b, f"{names} at {chords[b].onset:.2f} s played {late * 1e3:.1f} ms late: {why}")
         )
     return out
 

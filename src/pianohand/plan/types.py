@@ -9,6 +9,7 @@ import numpy as np
 
 from pianohand.errors import PianohandError
 from pianohand.motion.trajectory import JointTrajectory
+from pianohand.plan.durations import FINGER_SETTLE, SETTLE
 from pianohand.press.hand import HandPress
 from pianohand.press.params import PressParams
 from pianohand.score.score import Note, Skip
@@ -49,10 +50,16 @@ class Chord:
     held: tuple[int, ...] = ()
     move: JointTrajectory | None = None
     hand_press: HandPress | None = None
+    finger_move: tuple[int, ...] | None = None  # the fingers the move changes when the hand stays (None: it moves)
 
     @property
     def fingers(self) -> list[int]:
         return [n.finger for n in self.notes]
+
+    @property
+    def settle(self) -> float:
+        """Seconds between arriving in this chord's pose and its first press."""
+        return FINGER_SETTLE if self.finger_move is not None else SETTLE
 
     @property
     def move_time(self) -> float:
