@@ -2,10 +2,11 @@
 
 Each note sounds at the plan time of its written onset and ends at the plan time of its
 written offset (:class:`~pianohand.plan.tempo.Timeline`: a note held through a passage the
-hand slows down lasts longer). Its press starts its press delay before the onset; its finger lifts the release
-delay before the offset, so that the note-off lands on it. A note whose finger (or hand)
-a later chord needs is released in time for that chord's move: its recovery (the lift, or
-the longest release delay measured when the key lingers) and SETTLE before the move.
+hand slows down lasts longer). Its press starts its press delay before the onset; its
+finger lifts the release delay before the offset, so that the note-off lands on it. A note
+whose finger (or hand) a later chord needs is released in time for that chord's move: its
+recovery (the lift, or the longest release delay measured when the key lingers) and the
+chord's settle before the move.
 """
 
 from __future__ import annotations
