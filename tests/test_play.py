@@ -62,6 +62,31 @@ def test_play_cli_writes_outputs_and_refuses_to_overwrite(tmp_path):
     assert r.exit_code == 2 and "--force" in r.output and "Traceback" not in r.output
 
 
+def test_play_cli_slows_where_it_must_and_strict_names_the_place(tmp_path):
+    # C4 G4 C4 G4 50 ms apart: too fast for the hand's moves.
+    song = tmp_path / "fast.mid"
+    pm = pretty_midi.PrettyMIDI(initial_tempo=120)
+    inst = pretty_midi.Instrument(0)
+    inst.notes = [
+        pretty_midi.Note(velocity=60, pitch=p, start=i * 0.05, end=i * 0.05 + 0.04)
+        for i, p in enumerate((60, 67, 60, 67))
+    ]
+    pm.instruments.append(inst)
+    pm.write(str(song))
+    runner = CliRunner()
+    r = runner.invoke(app, ["play", str(song), "--out", str(tmp_path / "a")])
+    assert r.exit_code == 0, r.output
+    assert "3 chords played later than written" in " ".join(r.output.split())
+    report = json.loads((tmp_path / "a" / "report.json").read_text())
+    slowed = [a for a in report["metrics"]["adjustments"] if " ms late: " in a]
+    assert len(slowed) == 3 and report["tempo_factor"] > 1.0 and report["uniform"] is False
+    r = runner.invoke(app, ["play", str(song), "--out", str(tmp_path / "b"), "--strict"])
+    assert r.exit_code == 2 and "Traceback" not in r.output
+    assert "too fast for the hand: G4 at 0.05 s played" in " ".join(r.output.split())
+    r = runner.invoke(app, ["play", str(song), "--out", str(tmp_path / "c"), "--uniform"])
+    assert r.exit_code == 0 and "slowed down uniformly" in " ".join(r.output.split())
+
+
 @pytest.mark.parametrize(
     "make, words",
     [

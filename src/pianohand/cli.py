@@ -352,9 +352,9 @@ def play(
     t.add_column("measure")
     t.add_column("value", justify="right")
     rows = [
-        ("note F1 vs the score (onsets within 50 ms)", f"{r.note_f1_50ms.f1:.3f}"),
-        ("note F1 vs the score (within 10 ms)", f"{r.note_f1_10ms.f1:.3f}"),
-        ("note F1 vs the plan (within 50 ms)", f"{r.note_f1_plan_50ms.f1:.3f}"),
+        ("note F1 vs the score (onsets ±50 ms)", f"{r.note_f1_50ms.f1:.3f}"),
+        ("note F1 vs the score (±10 ms)", f"{r.note_f1_10ms.f1:.3f}"),
+        ("note F1 vs the plan (±50 ms)", f"{r.note_f1_plan_50ms.f1:.3f}"),
         ("frame F1 (RoboPianist's)", f"{r.frame_f1.f1:.3f}"),
         (
             "onset error median / p95 / max",
@@ -375,10 +375,16 @@ def play(
     console.print(t)
     for s in perf.plan.skipped:
         console.print(f"skipped: {s.reason} (at {s.note.onset:.2f} s)")
-    if perf.plan.tempo_factor > 1.0 + 1e-9 and perf.plan.tempo_mode == "score":
+    slowed = [a for a in perf.plan.adjustments if a.kind == "slowed"]
+    if slowed:
         console.print(
-            f"slowed down to {r.played_tempo:.1f} BPM ({perf.plan.tempo_factor:.2f}x the written durations): "
-            "the hand cannot play it faster"
+            f"{len(slowed)} chords played later than written, where the hand needs the time (tempo factor "
+            f"{perf.plan.tempo_factor:.2f}); the first: {slowed[0].message} (report.json lists them all)"
+        )
+    elif perf.plan.tempo_factor > 1.0 + 1e-9 and perf.plan.tempo_mode in ("score", "bpm"):
+        console.print(
+            f"slowed down uniformly to {r.played_tempo:.1f} BPM ({perf.plan.tempo_factor:.2f}x the written "
+            "durations): the hand cannot play it faster"
         )
     untrained = perf.plan.untrained_chords
     if untrained and not perf.plan.rehearsed:
