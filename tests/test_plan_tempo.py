@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from pianohand.errors import ConfigError
 from pianohand.motion.trajectory import JointTrajectory
-from pianohand.plan.durations import AFTER_HIT, FINGER_SETTLE, MIN_HOLD, MIN_IOI, SETTLE
+from pianohand.plan.durations import AFTER_HIT, FINGER_SETTLE, MIN_HOLD, MIN_IOI, RISE_AFTER, SETTLE
 from pianohand.plan.tempo import (
     Timeline,
     chord_press_delays,
@@ -75,6 +75,22 @@ def test_a_finger_coming_down_while_the_hand_stays_moves_as_the_chord_before_pre
     # Were finger 3 sounding, the move would need it up first: a finger moved counts as needed.
     moved_own = [Chord((notes[0],), 0.0), Chord((notes[1],), 0.25, move=_move(0.15), finger_move=(2, 3)), chords[2]]
     assert requirements(moved_own, notes, [0, 1, 2], delays, back).need_by == [1, None, None]
+
+
+def test_a_move_over_the_keys_starts_as_the_finger_lifts():
+    """C4 (finger 2), then C5 (finger 2) after a 0.3 s move over the keys: the hand rises
+    RISE_AFTER into the lift, not after the finger's recovery."""
+    notes = [Note(0.0, 0.4, 60, 64, finger=2), Note(1.0, 1.4, 72, 64, finger=2)]
+    delays, back = np.array([0.10, 0.15]), np.array([0.09, 0.07])
+    over = [Chord((notes[0],), 0.0), Chord((notes[1],), 1.0, move=_move(0.3), rises=True)]
+    straight = [over[0], Chord((notes[1],), 1.0, move=_move(0.3))]
+    r_over = requirements(over, notes, [0, 1], delays, back)
+    r_straight = requirements(straight, notes, [0, 1], delays, back)
+    assert r_over.required[1] == pytest.approx(MIN_HOLD + RISE_AFTER + 0.3 + SETTLE + 0.15)
+    assert r_straight.required[1] == pytest.approx(MIN_HOLD + 0.09 + 0.3 + SETTLE + 0.15)
+    # A recovery longer than the move still bounds it.
+    slow = requirements(over, notes, [0, 1], delays, np.array([0.5, 0.07]))
+    assert slow.required[1] == pytest.approx(MIN_HOLD + 0.5 + SETTLE + 0.15)
 
 
 def test_a_note_held_through_a_move_is_needed_by_the_chord_after():

@@ -73,9 +73,9 @@ class Builder:
                 continue
             over = chord.hand_press is not None or before.hand_press is not None
             move = self.mover.move(before.pose, chord.pose, over)
-            out.append(
-                replace(chord, move=move, finger_move=None if over else self.finger_move(before.pose, chord.pose))
-            )
+            fingers = None if over else self.finger_move(before.pose, chord.pose)
+            rises = self.mover.rises(before.pose, chord.pose, over)
+            out.append(replace(chord, move=move, finger_move=fingers, rises=rises))
         return out
 
     def finger_move(self, a: np.ndarray, b: np.ndarray) -> tuple[int, ...] | None:

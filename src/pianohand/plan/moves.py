@@ -68,14 +68,17 @@ class Mover:
                 return True
         return False
 
-    def _plan(self, a: np.ndarray, b: np.ndarray, over: bool) -> JointTrajectory:
-        names = self.joints.names
+    def rises(self, a: np.ndarray, b: np.ndarray, over: bool = False) -> bool:
+        """Whether the move from ``a`` to ``b`` (``over``: as :meth:`move`) goes over the keys,
+        its first leg lifting the hand straight up."""
         across_keys = self.scene.keyboard_pose.rotation()[:2, 0]
         travel = abs(float(np.dot(b[self.joints.mount_xy] - a[self.joints.mount_xy], across_keys)))
-        over = over or self.sweeping(a, b)
-        if travel <= HOP and not over:
-            return ptp(a, b, self.limits, joint_names=names)
-        return self._hop(a, b, over)
+        return travel > HOP or over or self.sweeping(a, b)
+
+    def _plan(self, a: np.ndarray, b: np.ndarray, over: bool) -> JointTrajectory:
+        if not self.rises(a, b, over):
+            return ptp(a, b, self.limits, joint_names=self.joints.names)
+        return self._hop(a, b, over or self.sweeping(a, b))
 
     def _hop(self, a: np.ndarray, b: np.ndarray, over: bool) -> JointTrajectory:
         """The mount up, across and down; the rest of the hand changes posture as it comes

@@ -17,7 +17,7 @@ import numpy as np
 
 from pianohand.keyboard.notes import note_name
 from pianohand.plan.durations import LEAD_IN, MIN_HOLD
-from pianohand.plan.tempo import Timeline, chord_press_delays
+from pianohand.plan.tempo import Timeline, chord_press_delays, freeing
 from pianohand.plan.types import Adjustment, Build, PlannedNote
 from pianohand.press.params import PressParams
 from pianohand.press.profile import HOLD_EASE
@@ -59,7 +59,7 @@ def schedule(built: Build, timeline: Timeline, lift_time: float) -> list[Planned
         k = built.need_by[i]
         if k is not None:
             latest = (
-                origin + at[k] - chord_delay[k] - chords[k].move_time - chords[k].settle - back[i] + release_delays[i]
+                origin + at[k] - chord_delay[k] - chords[k].settle - freeing(chords[k], back[i]) + release_delays[i]
             )
             if offset > latest:
                 shortened = offset - latest

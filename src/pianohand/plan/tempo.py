@@ -22,7 +22,7 @@ import numpy as np
 from pianohand.errors import ConfigError
 from pianohand.keyboard.notes import note_name
 from pianohand.motion.timing import whole_note_length
-from pianohand.plan.durations import AFTER_HIT, MIN_HOLD, MIN_IOI, SETTLE
+from pianohand.plan.durations import AFTER_HIT, MIN_HOLD, MIN_IOI, RISE_AFTER, SETTLE
 from pianohand.plan.types import Adjustment, Chord, Requirements, TempoError
 from pianohand.score.score import Note
 
@@ -112,12 +112,22 @@ def requirements(
     need_by = _needed_by(chords, notes, note_chord, move)
     for i, k in enumerate(need_by):
         if k is not None:
-            # The finger comes to rest at its hover pose (SETTLE) before it presses again.
-            required.append(MIN_HOLD + recovery[i] + move[k] + chords[k].settle + chord_delay[k])
+            # The finger comes to rest at its hover pose (settle) before it presses again.
+            required.append(MIN_HOLD + freeing(chords[k], recovery[i]) + chords[k].settle + chord_delay[k])
             written.append(onset[k] - notes[i].onset)
             pairs.append((note_chord[i], k))
             freed.append(i)
     return Requirements(np.array(required), np.array(written), pairs, need_by, freed)
+
+
+def freeing(chord: Chord, recovery: float) -> float:
+    """Seconds from the lift start of a note whose finger (or hand) ``chord`` needs to the
+    end of the move into ``chord``: the finger's ``recovery``, then the move — or, when the
+    move rises over the keys (lifting the finger off its key itself), both at once, the move
+    starting RISE_AFTER into the lift."""
+    if chord.rises:
+        return max(RISE_AFTER + chord.move_time, recovery)
+    return recovery + chord.move_time
 
 
 def _needed_by(chords: list[Chord], notes: list[Note], note_chord: list[int], move: np.ndarray) -> list[int | None]:

@@ -42,7 +42,10 @@ class Chord:
     """Notes whose onsets coincide, and — once placed — how the hand plays them: its hover
     ``pose``, the earlier notes (indices) ``held`` down through it, the ``move`` into the
     pose from the chord before, and the ``hand_press`` when the mount presses every note
-    at once instead of the fingers."""
+    at once instead of the fingers. A ``finger_move`` changes only those fingers' joints
+    while the hand stays (a finger coming down over its key): it runs while other fingers
+    play. A move that ``rises`` goes over the keys, lifting the fingers off their keys
+    itself: it may start RISE_AFTER into their lift."""
 
     notes: tuple[Note, ...]
     onset: float  # written, s
@@ -51,6 +54,7 @@ class Chord:
     move: JointTrajectory | None = None
     hand_press: HandPress | None = None
     finger_move: tuple[int, ...] | None = None  # the fingers the move changes when the hand stays (None: it moves)
+    rises: bool = False  # the move goes over the keys, its first leg lifting the hand straight up
 
     @property
     def fingers(self) -> list[int]:
