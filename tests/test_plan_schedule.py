@@ -50,7 +50,7 @@ def _piece():
 
 def _built(chords, notes, params, delays, release, need_by) -> Build:
     needs = Requirements(np.zeros(0), np.zeros(0), [], need_by, [])
-    return Build(chords, notes, [0, 1, 2], params, delays, release, [], [], False, 0, need_by, needs, 1.0)
+    return Build(chords, notes, [0, 1, 2], params, delays, release, [], [], False, 0, needs, 1.0)
 
 
 def _timeline(at, factor=1.0) -> Timeline:

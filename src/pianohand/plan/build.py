@@ -27,6 +27,9 @@ class Builder:
         self.mover = mover
         self.model = model
         self.lift_time = lift_time
+        fingers = mover.joints.fingers
+        self._hand = np.ones(len(mover.joints.names), bool)  # the joints that are no finger's
+        self._hand[[i for idx in fingers.values() for i in idx]] = False
 
     def build(self, score: Score, by_position: bool, given: frozenset, rehearse: bool) -> Build:
         """Every chord of the fingered ``score`` in its own pose, or — ``by_position`` — one
@@ -57,7 +60,6 @@ class Builder:
             placed.adjustments,
             by_position,
             placed.untrained,
-            needs.need_by,
             needs,
             fastest_factor(needs.required, needs.written),
         )
@@ -81,10 +83,7 @@ class Builder:
     def finger_move(self, a: np.ndarray, b: np.ndarray) -> tuple[int, ...] | None:
         """The fingers whose joints differ from pose ``a`` to ``b`` when nothing else does
         (the hand stays), else None."""
-        fingers = self.mover.joints.fingers
         changed = np.abs(b - a) > 1e-9
-        hand = np.ones(len(a), bool)
-        hand[[i for idx in fingers.values() for i in idx]] = False
-        if changed[hand].any():
+        if changed[self._hand].any():
             return None
-        return tuple(f for f, idx in fingers.items() if changed[idx].any())
+        return tuple(f for f, idx in self.mover.joints.fingers.items() if changed[idx].any())

@@ -38,6 +38,7 @@ class Mover:
         self.joints = joints
         self.limits = limits
         self._moves: Memo[JointTrajectory] = Memo()
+        self._routes: Memo[tuple[bool, bool]] = Memo()
 
     def move(self, a: np.ndarray, b: np.ndarray, over: bool = False) -> JointTrajectory:
         """The move from pose ``a`` to pose ``b``; with ``over``, over the keys whatever the
@@ -71,14 +72,24 @@ class Mover:
     def rises(self, a: np.ndarray, b: np.ndarray, over: bool = False) -> bool:
         """Whether the move from ``a`` to ``b`` (``over``: as :meth:`move`) goes over the keys,
         its first leg lifting the hand straight up."""
+        return self._route(a, b, over)[0]
+
+    def _route(self, a: np.ndarray, b: np.ndarray, over: bool) -> tuple[bool, bool]:
+        """(whether the move goes over the keys, whether the fingers change posture up there),
+        decided once per pair of poses."""
+        return self._routes.get((a.tobytes(), b.tobytes(), over), lambda: self._choose_route(a, b, over))
+
+    def _choose_route(self, a: np.ndarray, b: np.ndarray, over: bool) -> tuple[bool, bool]:
         across_keys = self.scene.keyboard_pose.rotation()[:2, 0]
         travel = abs(float(np.dot(b[self.joints.mount_xy] - a[self.joints.mount_xy], across_keys)))
-        return travel > HOP or over or self.sweeping(a, b)
+        high = over or self.sweeping(a, b)
+        return travel > HOP or high, high
 
     def _plan(self, a: np.ndarray, b: np.ndarray, over: bool) -> JointTrajectory:
-        if not self.rises(a, b, over):
+        rises, high = self._route(a, b, over)
+        if not rises:
             return ptp(a, b, self.limits, joint_names=self.joints.names)
-        return self._hop(a, b, over or self.sweeping(a, b))
+        return self._hop(a, b, high)
 
     def _hop(self, a: np.ndarray, b: np.ndarray, over: bool) -> JointTrajectory:
         """The mount up, across and down; the rest of the hand changes posture as it comes

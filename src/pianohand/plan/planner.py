@@ -38,7 +38,7 @@ from pianohand.plan.reference import Reference
 from pianohand.plan.rehearsal import Rehearser
 from pianohand.plan.repair import Repairs
 from pianohand.plan.schedule import early_releases, schedule
-from pianohand.plan.tempo import Timeline, paced, slowdowns, tempo_factor, tempo_mode
+from pianohand.plan.tempo import Timeline, earliest, paced, slowdowns, tempo_factor, tempo_mode
 from pianohand.plan.types import Adjustment, Build, Plan, TempoError
 from pianohand.press.collect import hover_settings
 from pianohand.press.model import PressModel
@@ -154,7 +154,7 @@ class Planner:
         kept, needs = built.chords, built.needs
         onsets = np.array([c.onset for c in kept])
         if not scaling:
-            return Timeline(onsets, paced(onsets, 0.0, needs.required, needs.pairs).times, 1.0, durations=False), []
+            return Timeline(onsets, earliest(len(kept), needs.required, needs.pairs), 1.0, durations=False), []
         if want is None or uniform:
             factor = tempo_factor(built.fastest, want, score.tempo, strict)
             return Timeline(onsets, factor * (onsets - onsets[0]), factor), []

@@ -103,9 +103,13 @@ class Build:
     adjustments: list[Adjustment]
     hand_positions: bool
     untrained: int
-    need_by: list[int | None]
     needs: Requirements
     fastest: float
+
+    @property
+    def need_by(self) -> list[int | None]:
+        """Per note, the first later chord that needs its finger or moves the hand (None: none does)."""
+        return self.needs.need_by
 
 
 @dataclass(frozen=True)
