@@ -35,6 +35,11 @@ BENCHMARKS = (
     ("bench_fingering.py", "Viterbi fingering", "≥ 10,000 notes per second"),
     ("bench_play.py", "a 500-note piece: planning and simulation", "≤ 20 ms per note; ≥ 10× real time"),
     (
+        "bench_memory.py",
+        "memory of `pianohand play` against the written length: one note held 1 s, 1 min, 10 min",
+        "10 min ≤ 2× the memory of 1 s",
+    ),
+    (
         "bench_scaling.py",
         "cost against the piece's length: 100, 1,000 and 10,000 notes",
         "planning per note and real-time factor each within 1.5× of their value at 100 notes",

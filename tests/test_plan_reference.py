@@ -8,11 +8,13 @@ from hypothesis import strategies as st
 from pianohand.motion.trajectory import JointTrajectory
 from pianohand.plan import Planner
 from pianohand.plan.durations import SETTLE, TAIL
+from pianohand.plan.grid import STILL
 from pianohand.plan.reference import poses_and_moves
 from pianohand.plan.types import Chord, PlannedNote
 from pianohand.press.params import PressParams
 from pianohand.scene import build_scene
 from pianohand.score import Note, Score
+from pianohand.sim import simulate
 
 PARAMS = PressParams("ff", 0.2, 0.3, 0.0, 0.3, 64, False)
 
@@ -71,7 +73,10 @@ def test_a_press_moves_only_its_finger_and_only_while_it_plays(planner):
     of its lift, and come back to it exactly."""
     score = Score(tuple(Note(1.0 * k, 1.0 * k + 0.4, 62, 64, finger=2) for k in range(2)))
     plan = planner.plan(score)
-    assert plan.times[0] == 0.0 and np.allclose(np.diff(plan.times), 1.0 / planner.control_rate)
+    k = np.round(plan.times * planner.control_rate)
+    assert plan.times[0] == 0.0 and np.array_equal(plan.times, k * (1.0 / planner.control_rate))
+    gaps = np.diff(k)
+    assert np.all((gaps == 1) | (gaps >= STILL * planner.control_rate))  # every period, or a still stretch
     assert plan.times[-1] >= max(n.offset for n in plan.notes) + planner.lift_time + TAIL - 1e-9
     pose = plan.q[0]
     press = planner.joints.press[2]
@@ -83,3 +88,21 @@ def test_a_press_moves_only_its_finger_and_only_while_it_plays(planner):
         assert np.any(plan.q[window][:, press] != pose[press])
         busy |= window
     assert np.all(plan.q[~busy][:, press] == pose[press])
+
+
+def test_sparse_reference_is_the_dense_one_and_plays_the_same(planner):
+    """Interpolated between its samples, the default reference equals the dense one at
+    every control period, bit for bit, and the simulation plays the same MIDI."""
+    scene = planner.scene
+    dense = Planner(scene, dense=True)
+    score = Score(
+        tuple(
+            Note(0.6 * k, 0.6 * k + (2.0 if k % 3 == 0 else 0.3), 60 + 2 * (k % 5), 40 + 10 * (k % 4)) for k in range(9)
+        )
+    )
+    sparse_plan, dense_plan = planner.plan(score), dense.plan(score)
+    assert sparse_plan.times.size < 0.85 * dense_plan.times.size
+    assert np.all(np.isin(sparse_plan.times, dense_plan.times))
+    q = np.stack([np.interp(dense_plan.times, sparse_plan.times, col) for col in sparse_plan.q.T], axis=1)
+    assert np.array_equal(q, dense_plan.q)
+    assert simulate(sparse_plan, scene).notes_played() == simulate(dense_plan, scene).notes_played()

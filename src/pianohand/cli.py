@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -15,6 +16,7 @@ from rich.progress import track as track_progress
 from rich.table import Table
 from rich.text import Text
 
+from pianohand import values
 from pianohand.errors import PianohandError
 from pianohand.experiments import EXPERIMENTS, Settings
 from pianohand.experiments import experiment as find_experiment
@@ -59,15 +61,6 @@ def _progress():
     )
 
 
-def _pair(name: str, text: str) -> tuple[float, float]:
-    """'LOW,HIGH' as two floats, or a one-line error naming the option."""
-    try:
-        lo, hi = (float(x) for x in text.split(","))
-    except ValueError:
-        raise PianohandError(f"--{name.replace('_', '-')} must be LOW,HIGH (two numbers), got {text!r}") from None
-    return lo, hi
-
-
 def _version(value: bool) -> None:
     if value:
         console.print(f"pianohand {__version__}")
@@ -103,8 +96,8 @@ def info(
 
 @app.command()
 def localize(
-    seed: int = typer.Option(0, help="Seed of the (first) hidden keyboard pose."),
-    seeds: int = typer.Option(1, min=1, help="How many hidden poses to try (seeds seed, seed+1, ...)."),
+    seed: int = typer.Option(0, min=0, help="Seed of the (first) hidden keyboard pose."),
+    seeds: int = typer.Option(1, min=1, max=10_000, help="How many hidden poses to try (seeds seed, seed+1, ...)."),
     keys: str = typer.Option("C3,C4,C5,C6", help="White keys to locate, comma-separated (at least 2)."),
     finger: str = typer.Option("ff", help="Finger that probes (1-5 or th, ff, mf, rf, lf)."),
     max_offset: float = typer.Option(0.05, help="Largest hidden offset of the keyboard (m)."),
@@ -114,6 +107,8 @@ def localize(
 ) -> None:
     """Find a keyboard hidden at random poses by pressing keys; print estimated vs true pose."""
     try:
+        max_offset = values.number(max_offset, "--max-offset", 0.0, 0.2)
+        max_yaw_deg = values.number(max_yaw_deg, "--max-yaw-deg", 0.0, 45.0)
         notes = check_keys(Keyboard.parse(keyboard), [parse_note(k) for k in keys.split(",") if k.strip()])
         probe_finger = parse_finger(finger)
         cal = calibrate_probe(probe_finger, hand=hand, keyboard=keyboard)
@@ -210,11 +205,11 @@ def reach(
 @app.command()
 def collect(
     out: str = typer.Argument(..., help="CSV file to write (appended as it goes)."),
-    count: int = typer.Option(1000, min=1, help="Number of press attempts in the file when done."),
+    count: int = typer.Option(1000, min=1, max=10_000_000, help="Number of press attempts in the file when done."),
     fingers: str = typer.Option("th,ff,mf,rf,lf", help="Fingers, comma-separated (1-5 or th..lf)."),
     keys: str = typer.Option("C4,D4,E4,F4,G4", help="Keys, comma-separated."),
-    seed: int = typer.Option(0, help="Seed: attempt i draws from (seed, i)."),
-    workers: int = typer.Option(1, min=1, help="Processes."),
+    seed: int = typer.Option(0, min=0, help="Seed: attempt i draws from (seed, i)."),
+    workers: int = typer.Option(1, min=1, max=256, help="Processes."),
     resume: bool = typer.Option(False, "--resume", help="Continue an existing file made with the same settings."),
     keyboard: str = typer.Option("53-72", help="Keyboard range to simulate (the keys are the same on every preset)."),
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
@@ -226,7 +221,7 @@ def collect(
     """Collect random single-waypoint presses and what they sounded (thesis §3.7.1)."""
     try:
         ranges = {
-            name: _pair(name, value)
+            name: values.pair(value, f"--{name.replace('_', '-')}")
             for name, value in (
                 ("j2_range", j2_range),
                 ("j3_range", j3_range),
@@ -291,7 +286,7 @@ def play(
     ),
     track: Optional[str] = typer.Option(None, help="Play one track: its index or name (default: all but drums)."),
     channel: Optional[int] = typer.Option(None, min=0, max=15, help="Play one MIDI channel."),
-    transpose: int = typer.Option(0, help="Semitones to shift every note."),
+    transpose: int = typer.Option(0, min=-127, max=127, help="Semitones to shift every note."),
     fit: bool = typer.Option(False, "--fit", help="Shift by octaves so the most notes fit the keyboard."),
     fingering: Optional[str] = typer.Option(
         None, help="PIG-style fingering file (default: song.txt beside the MIDI, if any; otherwise computed)."
@@ -313,11 +308,11 @@ def play(
     """Play a MIDI file with the simulated hand; write the MIDI it played and a report."""
     try:
         options = PlayOptions(
-            tempo=tempo,
+            tempo=values.tempo(tempo),
             strict=strict,
             uniform=uniform,
             rehearse=rehearse,
-            track=track,
+            track=values.track(track),
             channel=channel,
             transpose=transpose,
             fit=fit,
@@ -341,8 +336,10 @@ def play(
             perf = run_play(song, out, options, progress=frames)
     except PianohandError as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        _fail(PianohandError("interrupted: nothing was written (a run's outputs appear only when it finishes)"))
     except OSError as exc:
-        _fail(PianohandError(f"cannot write the outputs: {exc.strerror} ({exc.filename}); choose another --out"))
+        _fail(PianohandError(f"{exc.filename}: {exc.strerror}; nothing was written"))
 
     r = perf.report
     t = Table(
@@ -375,10 +372,17 @@ def play(
     console.print(t)
     for s in perf.plan.skipped:
         console.print(f"skipped: {s.reason} (at {s.note.onset:.2f} s)")
+    refingered = [a for a in perf.plan.adjustments if a.kind == "refingered"]
+    if refingered:
+        console.print(
+            f"{len(refingered)} chords fingered otherwise than given or first chosen; the first: "
+            f"{refingered[0].message} (report.json lists them all)"
+        )
     slowed = [a for a in perf.plan.adjustments if a.kind == "slowed"]
     if slowed:
+        asked = "written" if perf.plan.tempo_mode == "score" else f"at {options.tempo:g} BPM"
         console.print(
-            f"{len(slowed)} chords played later than written, where the hand needs the time (tempo factor "
+            f"{len(slowed)} chords played later than {asked}, where the hand needs the time (tempo factor "
             f"{perf.plan.tempo_factor:.2f}); the first: {slowed[0].message} (report.json lists them all)"
         )
     elif perf.plan.tempo_factor > 1.0 + 1e-9 and perf.plan.tempo_mode in ("score", "bpm"):
@@ -403,8 +407,10 @@ def play(
 @app.command()
 def experiment(
     name: str = typer.Argument(..., help="velocity, timing, note-values, trill, piece, localize, reach, or all."),
-    reps: Optional[int] = typer.Option(None, min=1, help="Repetitions (default: the thesis' count)."),
-    seed: int = typer.Option(2019, help="Seed of the keyboard placements (and the localization's hidden poses)."),
+    reps: Optional[int] = typer.Option(None, min=1, max=10_000, help="Repetitions (default: the thesis' count)."),
+    seed: int = typer.Option(
+        2019, min=0, help="Seed of the keyboard placements (and the localization's hidden poses)."
+    ),
     out: str = typer.Option("pianohand-out/experiments", help="Folder for NAME.csv, NAME.json and NAME.png."),
     quick: bool = typer.Option(
         False, "--quick", help="A small run that checks the outputs (one repetition, fewer targets)."
@@ -447,10 +453,10 @@ def ports() -> None:
 def train_mdn(
     data: str = typer.Argument(..., help="Collection CSV from `pianohand collect`."),
     out: str = typer.Option(..., "--out", help="Model file to write."),
-    components: int = typer.Option(5, min=1, help="Gaussian components of each MDN."),
-    hidden: int = typer.Option(64, min=1, help="Hidden width of each MDN."),
-    epochs: int = typer.Option(400, min=1, help="Most epochs (early stopping usually ends sooner)."),
-    seed: int = typer.Option(0, help="Seed of the split, initialisation and batches."),
+    components: int = typer.Option(5, min=1, max=64, help="Gaussian components of each MDN."),
+    hidden: int = typer.Option(64, min=1, max=4096, help="Hidden width of each MDN."),
+    epochs: int = typer.Option(400, min=1, max=100_000, help="Most epochs (early stopping usually ends sooner)."),
+    seed: int = typer.Option(0, min=0, help="Seed of the split, initialisation and batches."),
     hand: str = typer.Option("builtin", help="Hand the data must come from: builtin or menagerie."),
     calibrate: bool = typer.Option(True, help="Simulate the most likely presses and store what they played."),
 ) -> None:
@@ -458,6 +464,8 @@ def train_mdn(
     then calibrate them in simulation."""
     try:
         t0 = time.perf_counter()
+        if os.path.realpath(out) == os.path.realpath(data):
+            raise PianohandError(f"--out names the data {data}: write the model elsewhere")
         pressed = load_press_data(data)
         if pressed.header.get("hand", "builtin") != hand:
             raise PianohandError(

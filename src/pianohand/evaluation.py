@@ -107,17 +107,44 @@ def written_scores(plan_scores: NoteScores, planned: int, played: int, written: 
     return NoteScores(p, r, 0.0 if p + r == 0 else 2 * p * r / (p + r))
 
 
+def _frame_runs(notes, rate: float) -> dict[int, list[tuple[int, int]]]:
+    """Per pitch, the frames [a, b) its notes sound in, merged and sorted."""
+    by_pitch: dict[int, list[tuple[int, int]]] = {}
+    for on, off, pitch, _ in notes:
+        a, b = int(round(on * rate)), int(round(off * rate))
+        if b > a:
+            by_pitch.setdefault(pitch, []).append((a, b))
+    merged = {}
+    for pitch, runs in by_pitch.items():
+        out: list[list[int]] = []
+        for a, b in sorted(runs):
+            if out and a <= out[-1][1]:
+                out[-1][1] = max(out[-1][1], b)
+            else:
+                out.append([a, b])
+        merged[pitch] = [(a, b) for a, b in out]
+    return merged
+
+
+def _overlap(x: list[tuple[int, int]], y: list[tuple[int, int]]) -> int:
+    """Frames two sorted, merged run lists share."""
+    i = j = total = 0
+    while i < len(x) and j < len(y):
+        total += max(0, min(x[i][1], y[j][1]) - max(x[i][0], y[j][0]))
+        if x[i][1] < y[j][1]:
+            i += 1
+        else:
+            j += 1
+    return total
+
+
 def frame_scores(reference, estimate, rate: float = FRAME_RATE) -> NoteScores:
-    """RoboPianist's measure: every (frame, key) counts, pressed or not, against the target."""
-    end = max([off for _, off, _, _ in reference] + [off for _, off, _, _ in estimate] + [0.0])
-    n = int(np.ceil(end * rate)) + 1
-    ref, est = np.zeros((n, 128), bool), np.zeros((n, 128), bool)
-    for grid, notes in ((ref, reference), (est, estimate)):
-        for on, off, pitch, _ in notes:
-            grid[int(round(on * rate)) : int(round(off * rate)), pitch] = True
-    tp = int(np.sum(ref & est))
-    p = tp / max(int(est.sum()), 1)
-    r = tp / max(int(ref.sum()), 1)
+    """RoboPianist's measure: every (frame, key) counts, pressed or not, against the target
+    (counted over runs of frames, so the cost grows with the notes, not the seconds)."""
+    ref, est = _frame_runs(reference, rate), _frame_runs(estimate, rate)
+    tp = sum(_overlap(runs, est.get(pitch, [])) for pitch, runs in ref.items())
+    p = tp / max(sum(b - a for runs in est.values() for a, b in runs), 1)
+    r = tp / max(sum(b - a for runs in ref.values() for a, b in runs), 1)
     return NoteScores(p, r, 0.0 if p + r == 0 else 2 * p * r / (p + r))
 
 

@@ -26,11 +26,13 @@ from pianohand.fileio import atomic_open
 from pianohand.hand.fingers import REFERENCE_KEYS
 from pianohand.keyboard.notes import is_black, note_name
 from pianohand.live import play_live
+from pianohand.outputs import Outputs
 from pianohand.plan import Plan, Planner
 from pianohand.press.model import PressModel
 from pianohand.render import render_audio, render_video
 from pianohand.scene import build_scene
-from pianohand.score.score import Score, fit_to_range, load_score
+from pianohand.score.load import load_score
+from pianohand.score.score import Score, fit_to_range
 from pianohand.sim import Recording, simulate
 from pianohand.version import __version__
 
@@ -98,19 +100,27 @@ def play(
     song: str | Path | None = None, out: str | Path | None = None, options: PlayOptions = PlayOptions(), progress=None
 ) -> Performance:
     """Play ``song`` (default: the bundled Alle meine Entchen) and write ``played.mid``
-    and ``report.json`` (and the piano roll, if asked) into ``out``. Existing outputs
-    are refused unless ``options.force``; every file is written atomically."""
+    and ``report.json`` (and the piano roll, audio and video, if asked) into ``out``.
+    The outputs appear together when the run ends, or not at all (:class:`Outputs`);
+    existing ones are refused unless ``options.force``."""
     if options.port and (options.video or options.view):
         raise ConfigError("--port plays live and keeps no frames: render --video or --view in a separate run")
     song = Path(song) if song is not None else DEFAULT_SONG
     out = Path(out) if out is not None else default_out(song)
     targets = {"midi": out / "played.mid", "report": out / "report.json"}
+    names = {"midi": "--out's played.mid", "report": "--out's report.json"}
     for key in ("plot", "audio", "video"):
         if getattr(options, key):
-            targets[key] = Path(getattr(options, key))
-    existing = [p for p in targets.values() if p.exists()]
-    if existing and not options.force:
-        raise ConfigError(f"{existing[0]} exists: pass --force to overwrite it, or choose another --out")
+            targets[key], names[key] = Path(getattr(options, key)), f"--{key}"
+    inputs = [Path(p) for p in (song, options.fingering, options.model) if p]
+    with Outputs(targets, names, inputs, options.force) as outputs:
+        perf = _perform(song, options, progress, outputs)
+    perf.files = targets
+    return perf
+
+
+def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> Performance:
+    """Load, plan, simulate, evaluate; write every output to its staging path."""
     score = load_score(
         song, track=options.track, channel=options.channel, transpose=options.transpose, fingering=options.fingering
     )
@@ -128,19 +138,19 @@ def play(
         frames = options.video_fps if options.video else (60.0 if options.view else None)
         recording = simulate(plan, scene, frame_rate=frames)
     report = evaluate(plan, recording)
-    perf = Performance(score, plan, recording, report, targets)
-    recording.save_midi(targets["midi"])
-    write_report(perf, targets["report"], song, options, keyboard)
+    perf = Performance(score, plan, recording, report)
+    recording.save_midi(outputs.path("midi"))
+    write_report(perf, outputs.path("report"), song, options, keyboard)
     if options.plot:
-        plot_roll(plan, recording, targets["plot"])
+        plot_roll(plan, recording, outputs.path("plot"))
     if options.audio:
-        perf.info["audio"] = render_audio(recording, targets["audio"])
+        perf.info["audio"] = render_audio(recording, outputs.path("audio"))
     if options.video and "qpos" in recording.info:
         render_video(
             scene,
             recording.info["qpos"],
             recording.info["frame_rate"],
-            targets["video"],
+            outputs.path("video"),
             progress=progress(len(recording.info["qpos"])) if progress else None,
         )
     if options.view:

@@ -15,22 +15,18 @@ Both return a :class:`Recording`.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 from typing import Callable
 
-import mido
 import mujoco
 import numpy as np
 from mujoco import rollout
 
 from pianohand.errors import ConfigError, SimulationError
-from pianohand.fileio import atomic_open
 from pianohand.keyboard.sensing import KeySensor, NoteEvent
+from pianohand.recording import KeyAngles, Recording
 from pianohand.scene import Scene
 
 DEFAULT_CONTROL_RATE = 500.0  # Hz
-MIDI_TICKS_PER_BEAT = 960
-MIDI_TEMPO = 500_000  # µs per beat (120 BPM): one tick is 1/1920 s
 _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _BAD_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
@@ -39,59 +35,6 @@ _BAD_WARNINGS = (
 )
 
 Controller = Callable[[float, mujoco.MjData], "np.ndarray | None"]
-
-
-@dataclass
-class Recording:
-    """What the keyboard emitted, and the key angles sampled at the control rate."""
-
-    events: list[NoteEvent]
-    notes: tuple[int, ...]
-    times: np.ndarray  # (T,) control-rate sample times
-    key_angles: np.ndarray  # (T, n_keys) float32, radians
-    duration: float
-    timestep: float
-    info: dict = field(default_factory=dict)
-
-    def note_ons(self) -> list[NoteEvent]:
-        return [e for e in self.events if e.on]
-
-    def notes_played(self) -> list[tuple[float, float, int, int]]:
-        """(onset, offset, note, velocity) of every sounded note, in onset order."""
-        open_: dict[int, NoteEvent] = {}
-        out = []
-        for e in self.events:
-            if e.on:
-                open_[e.note] = e
-            elif e.note in open_:
-                on = open_.pop(e.note)
-                out.append((on.time, e.time, on.note, on.velocity))
-        for on in open_.values():
-            out.append((on.time, self.duration, on.note, on.velocity))
-        return sorted(out)
-
-    def to_midi(self, channel: int = 0) -> mido.MidiFile:
-        """A type-0 MIDI file of the events (120 BPM, 1920 ticks per second)."""
-        mid = mido.MidiFile(type=0, ticks_per_beat=MIDI_TICKS_PER_BEAT)
-        track = mido.MidiTrack()
-        mid.tracks.append(track)
-        track.append(mido.MetaMessage("set_tempo", tempo=MIDI_TEMPO, time=0))
-        ticks_per_second = MIDI_TICKS_PER_BEAT * 1_000_000 / MIDI_TEMPO
-        last = 0
-        for e in sorted(self.events, key=lambda e: (e.time, e.on)):
-            tick = int(round(e.time * ticks_per_second))
-            kind = "note_on" if e.on else "note_off"
-            track.append(mido.Message(kind, note=e.note, velocity=e.velocity, channel=channel, time=tick - last))
-            last = tick
-        end = int(round(self.duration * ticks_per_second))
-        track.append(mido.MetaMessage("end_of_track", time=max(end - last, 0)))
-        return mid
-
-    def save_midi(self, path) -> None:
-        """Write the events to ``path`` atomically."""
-        mid = self.to_midi()
-        with atomic_open(path, "wb") as fh:
-            mid.save(file=fh)
 
 
 class Simulator:
@@ -142,7 +85,14 @@ class Simulator:
         :meth:`step_controls`; None when there are none to feed."""
         if not self._vel_pairs.size or times.size < 2:
             return None
-        return np.gradient(ctrl[:, self._vel_pairs[:, 1]], times, axis=0)
+        pos = ctrl[:, self._vel_pairs[:, 1]]
+        vel = np.gradient(pos, times, axis=0)
+        # Exactly zero where a position holds on both sides (a sparse reference's still stretches).
+        still = np.ones(pos.shape, bool)
+        still[1:] &= pos[1:] == pos[:-1]
+        still[:-1] &= pos[:-1] == pos[1:]
+        vel[still] = 0.0
+        return vel
 
     def step_controls(
         self, times: np.ndarray, ctrl: np.ndarray, t0: float, nstep: int, velocities: np.ndarray | None = None
@@ -202,7 +152,7 @@ class Simulator:
         abs_times = times + start
         events: list[NoteEvent] = []
         sample_every = max(1, int(round(1.0 / (self.control_rate * self.scene.timestep))))
-        keep_t, keep_q, frames = [], [], []
+        kept, frames = KeyAngles(self.scene.keyboard.n_keys), []
         frame_every = max(1, int(round(1.0 / (frame_rate * self.scene.timestep)))) if frame_rate else 0
         state0 = np.empty((1, self._nstate))
         adr = self.scene.key_qpos_adr + self._qpos0
@@ -230,16 +180,13 @@ class Simulator:
             angles = states[:, adr]
             events += self.sensor.feed(t, angles)
             # Copies: a view would keep the chunk's whole physics state alive (memory grows with it).
-            keep_t.append(t[::sample_every].copy())
-            keep_q.append(angles[::sample_every].copy())
+            kept.add(t[::sample_every], angles[::sample_every])
             if frame_every:
                 steps = done + 1 + np.arange(n)
                 frames.append(states[steps % frame_every == 0, self._qpos0 : self._qpos0 + m.nq])
             done += n
         mujoco.mj_forward(m, d)
-        times_out = np.concatenate(keep_t) if keep_t else np.zeros(0)
-        angles_out = np.vstack(keep_q) if keep_q else np.zeros((0, self.scene.keyboard.n_keys))
-        rec = self._recording(events, times_out, angles_out, start)
+        rec = self._recording(events, *kept.arrays(), start)
         if frame_every:
             rec.info["qpos"] = np.vstack(frames) if frames else np.zeros((0, m.nq))
             rec.info["frame_rate"] = 1.0 / (frame_every * self.scene.timestep)
@@ -257,7 +204,7 @@ class Simulator:
         every = max(1, int(round(1.0 / (self.control_rate * dt))))
         adr = self.scene.key_qpos_adr
         events: list[NoteEvent] = []
-        keep_t, keep_q = [], []
+        kept = KeyAngles(adr.size)
         buf_t = np.empty(every)
         buf_q = np.empty((every, adr.size))
         for k in range(nsteps):
@@ -275,9 +222,8 @@ class Simulator:
             if i == every - 1 or k == nsteps - 1:
                 self._check(float(d.time), d.qpos)
                 events += self.sensor.feed(buf_t[: i + 1], buf_q[: i + 1])
-                keep_t.append(buf_t[0])
-                keep_q.append(buf_q[0].copy())
-        return self._recording(events, np.array(keep_t), np.array(keep_q).reshape(-1, adr.size), start)
+                kept.add(buf_t[:1], buf_q[:1])
+        return self._recording(events, *kept.arrays(), start)
 
     def finish(self) -> list[NoteEvent]:
         """Note-offs for keys still sounding now (call at the end of a performance)."""

@@ -20,7 +20,8 @@ from pathlib import Path
 
 from pianohand.experiments.base import Experiment, Settings, Stage, figure, save, select
 from pianohand.score.fingering import assign_fingers
-from pianohand.score.score import Score, load_score
+from pianohand.score.load import load_score
+from pianohand.score.score import Score
 
 SONG = Path(__file__).resolve().parents[3] / "assets" / "songs" / "alle_meine_entchen.mid"
 BPM_STEP = 5.0

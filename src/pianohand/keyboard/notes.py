@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import numbers
 import re
 
 from pianohand.errors import ConfigError
+from pianohand.values import is_integer
 
 PITCH_CLASS_NAMES = ("C", "C#", "D", "D#", "E", "F", "F#", "G", "G#", "A", "A#", "B")
 BLACK_PITCH_CLASSES = frozenset({1, 3, 6, 8, 10})
 # Index of each white pitch class within the octave's seven white keys.
 WHITE_INDEX = {0: 0, 2: 1, 4: 2, 5: 3, 7: 4, 9: 5, 11: 6}
 
-_NAME_RE = re.compile(r"^\s*([A-Ga-g])([#♯b♭]?)(-?\d+)\s*$")
+_NAME_RE = re.compile(r"^\s*([A-Ga-g])([#♯b♭]?)(-?[0-9]{1,3})\s*$")
 _NATURAL = {"C": 0, "D": 2, "E": 4, "F": 5, "G": 7, "A": 9, "B": 11}
 
 
@@ -29,11 +31,13 @@ def note_name(note: int) -> str:
 
 def parse_note(value: int | str) -> int:
     """MIDI number from an int, a digit string or a pitch name ('C4', 'F#3', 'Bb2')."""
-    if isinstance(value, int):
-        note = value
+    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, str)):
+        raise ConfigError(f"cannot read note {value!r}: give a MIDI number (60) or a name like C4, F#3, Bb2")
+    if isinstance(value, numbers.Integral):
+        note = int(value)
     else:
-        text = str(value).strip()
-        if text.lstrip("-").isdigit():
+        text = value.strip()
+        if is_integer(text):
             note = int(text)
         else:
             match = _NAME_RE.match(text)

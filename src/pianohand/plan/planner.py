@@ -23,10 +23,13 @@ import time
 
 import numpy as np
 
+from pianohand.bounds import MAX_SECONDS, hours
 from pianohand.errors import ConfigError
+from pianohand.hand.fingers import REFERENCE_KEYS
 from pianohand.hand.limits import hand_joint_limits
 from pianohand.ik import HandIK, HoverSpec
 from pianohand.ik.poses import PressPoses
+from pianohand.keyboard.notes import note_name
 from pianohand.plan.build import Builder
 from pianohand.plan.durations import CONTROL_RATE
 from pianohand.plan.hand_press import HandPresser
@@ -55,7 +58,9 @@ class Planner:
     across calls: plan many scores with one planner).
 
     ``rehearse``: rehearse chords whose fingers do not all stand in their press poses —
-    True, False, or None: when a piece has at most AUTO_REHEARSE of them."""
+    True, False, or None: when a piece has at most AUTO_REHEARSE of them. ``dense``:
+    sample the reference every control period, also where nothing moves (by default a
+    still stretch keeps only its ends: :mod:`~pianohand.plan.grid`)."""
 
     def __init__(
         self,
@@ -64,9 +69,11 @@ class Planner:
         spans: Spans | None = None,
         control_rate: float = CONTROL_RATE,
         rehearse: bool | None = None,
+        dense: bool = False,
     ):
         if control_rate <= 0:
             raise ConfigError(f"control rate must be positive, got {control_rate}")
+        _check_keyboard(scene)
         self.scene = scene
         self.press = press_model or PressModel.default(scene.hand.model)
         self.ik = HandIK(scene, HoverSpec(**hover_settings(self.press.contents.get("data_header", {}))))
@@ -81,7 +88,7 @@ class Planner:
         self.lift_time = float((self.press.calibration or {}).get("lift", LIFT_TIME))
         self.chooser = PoseChooser(self.ik, self.poses, self.joints)
         self.mover = Mover(scene, self.ik, self.joints, self.limits)
-        self.reference = Reference(scene, self.ik, self.chooser, self.lift_time, self.control_rate)
+        self.reference = Reference(scene, self.ik, self.chooser, self.lift_time, self.control_rate, dense)
         self.rehearser = Rehearser(scene, self.reference, self.joints, self.actuators, self.press)
         self.presser = HandPresser(
             scene, self.ik, self.poses, self.rehearser, self.press, self.limits, self.joints, self.lift_time, self.spans
@@ -123,6 +130,7 @@ class Planner:
         timeline, slowed = self._timeline(built, score, want, strict, scaling, uniform)
         kept = built.chords
         planned = schedule(built, timeline, self.lift_time)
+        _check_length(planned, bpm)
         times, q = self.reference.sample(kept, planned)
         return Plan(
             joint_names=self.ik.joint_names,
@@ -136,7 +144,10 @@ class Planner:
             tempo_mode=mode if scaling else "unscaled",
             fastest_factor=built.fastest,
             planning_seconds=time.perf_counter() - t0,
-            adjustments=tuple(built.adjustments) + tuple(slowed) + tuple(early_releases(planned)),
+            adjustments=tuple(_refingered(score, planned))
+            + tuple(built.adjustments)
+            + tuple(slowed)
+            + tuple(early_releases(planned)),
             score_name=score.name,
             hand_positions=built.hand_positions,
             untrained_chords=built.untrained,
@@ -185,6 +196,50 @@ class Planner:
             return built.fastest
         onsets = np.array([c.onset for c in built.chords])
         return float(paced(onsets, want, built.needs.required, built.needs.pairs).times[-1])
+
+
+def _refingered(score: Score, planned: list) -> list[Adjustment]:
+    """An adjustment for each chord whose given fingers could not play it."""
+    by_note = {(p.note.onset, p.note.pitch): p for p in planned}
+    chords: dict[float, list] = {}
+    for n in score.refingered:
+        chords.setdefault(n.onset, []).append(n)
+    out = []
+    for onset, given in chords.items():
+        now = [by_note.get((n.onset, n.pitch)) for n in given]
+        names = ", ".join(note_name(n.pitch) for n in given)
+        twice = len({n.finger for n in given}) < len(given)
+        why = "a finger given twice" if twice else "beyond this hand's reach"
+        fingers = ", ".join(str(p.note.finger) if p else "skipped" for p in now)
+        chord = next((p.chord for p in now if p), -1)
+        message = (
+            f"{names} at {onset:.2f} s: the fingering's fingers {', '.join(str(n.finger) for n in given)} cannot "
+            f"play it ({why}); fingered {fingers}"
+        )
+        out.append(Adjustment("refingered", chord, message, given[0]))
+    return out
+
+
+def _check_keyboard(scene: Scene) -> None:
+    """A ConfigError when the keyboard lacks keys the press poses are solved over."""
+    kb, refs = scene.keyboard, [k for keys in REFERENCE_KEYS.values() for k in keys]
+    low, high = min(refs), max(refs) + 1  # to the white key above the highest (a keyboard ends on one)
+    if kb.lowest > low or kb.highest < high:
+        raise ConfigError(
+            f"the keyboard {note_name(kb.lowest)}-{note_name(kb.highest)} leaves out keys the hand's press poses "
+            f"are solved over ({note_name(low)}-{note_name(high)}): give a range that includes them, or --keyboard auto"
+        )
+
+
+def _check_length(planned: list, bpm: float | None) -> None:
+    """A ConfigError when the performance would last longer than MAX_SECONDS."""
+    end = max(p.offset for p in planned)
+    if end <= MAX_SECONDS:
+        return
+    fix = f"choose --tempo {bpm * end / MAX_SECONDS:.3g} or faster" if bpm else "shorten the piece"
+    raise ConfigError(
+        f"as planned the performance would last {hours(end)}: pianohand plays at most {hours(MAX_SECONDS)}; {fix}"
+    )
 
 
 def plan_performance(

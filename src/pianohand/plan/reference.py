@@ -20,6 +20,7 @@ import numpy as np
 from pianohand.ik import HandIK
 from pianohand.ik.poses import PressPoses
 from pianohand.plan.durations import TAIL
+from pianohand.plan.grid import sample_times
 from pianohand.plan.joints import JointMap, joints_of
 from pianohand.plan.poses import PoseChooser
 from pianohand.plan.types import Chord, PlannedNote
@@ -58,7 +59,15 @@ def poses_and_moves(chords: list[Chord], planned: list[PlannedNote], times: np.n
 class Reference:
     """Samples the joint reference of planned chords for one hand."""
 
-    def __init__(self, scene: Scene, ik: HandIK, chooser: PoseChooser, lift_time: float, control_rate: float):
+    def __init__(
+        self,
+        scene: Scene,
+        ik: HandIK,
+        chooser: PoseChooser,
+        lift_time: float,
+        control_rate: float,
+        dense: bool = False,
+    ):
         self.scene = scene
         self.ik = ik
         self.chooser = chooser
@@ -66,16 +75,18 @@ class Reference:
         self.joints: JointMap = chooser.joints
         self.lift_time = lift_time
         self.control_rate = control_rate
+        self.dense = dense  # sample every control period, still stretches too
 
     def sample(self, chords: list[Chord], planned: list[PlannedNote]) -> tuple[np.ndarray, np.ndarray]:
-        """Sample times (from 0 to TAIL after the last lift) and joint references (T, nq)."""
+        """Sample times (from 0 to TAIL after the last lift; see :mod:`~pianohand.plan.grid`)
+        and joint references (T, nq)."""
         end = max(p.offset for p in planned) + self.lift_time + TAIL
-        dt = 1.0 / self.control_rate
-        times = np.arange(0.0, end + dt / 2, dt)
-        q = poses_and_moves(chords, planned, times)
         by_chord: dict[int, list[PlannedNote]] = {}
         for p in planned:
             by_chord.setdefault(p.chord, []).append(p)
+        spans = self._busy(chords, planned, by_chord)
+        times = sample_times(spans, end, self.control_rate, self.dense)
+        q = poses_and_moves(chords, planned, times)
         for k, c in enumerate(chords):
             if c.hand_press is not None:  # the mount presses: every note of the chord at once
                 self._hand_press(c.hand_press, by_chord[k], times, q)
@@ -83,6 +94,27 @@ class Reference:
             if chords[p.chord].hand_press is None:
                 self._finger_press(p, chords[p.chord].pose, times, q)
         return times, q
+
+    def _busy(
+        self, chords: list[Chord], planned: list[PlannedNote], by_chord: dict[int, list[PlannedNote]]
+    ) -> list[tuple[float, float]]:
+        """The spans in which the reference changes: moves, presses and lifts."""
+        spans = []
+        for k, c in enumerate(chords):
+            mine = by_chord.get(k, [])
+            if k and c.move is not None and mine:
+                arrive = min(p.press_start for p in mine) - c.settle
+                spans.append((arrive - c.move.duration, arrive))
+            if c.hand_press is not None and mine:
+                starts = (min(p.press_start for p in mine), min(p.lift_start for p in mine))
+                spans += hand.busy(c.hand_press, *starts)
+        for p in planned:
+            if chords[p.chord].hand_press is None:
+                times = PressTimes.for_note(
+                    p.press_start, p.params.time_from_start, p.onset, p.lift_start, self.lift_time
+                )
+                spans += times.busy()
+        return spans
 
     def _hand_press(self, press: hand.HandPress, mine: list[PlannedNote], times: np.ndarray, q: np.ndarray) -> None:
         """The mount's descent, hold and lift, and each finger holding its key down,

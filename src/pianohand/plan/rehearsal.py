@@ -184,7 +184,9 @@ class Rehearser:
         rec = sim.track(
             plan.times,
             plan.ctrl,
-            duration=float(plan.times[-1]),
+            duration=min(
+                math.floor((end + 1e-9) * self.reference.control_rate) / self.reference.control_rate, times[-1]
+            ),
             frame_rate=1.0 / self.scene.timestep if frames else None,
         )
         return sim, rec

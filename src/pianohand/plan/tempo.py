@@ -14,12 +14,11 @@ when a later chord needs its finger.
 from __future__ import annotations
 
 import bisect
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from pianohand.errors import ConfigError
+from pianohand import values
 from pianohand.keyboard.notes import note_name
 from pianohand.motion.timing import whole_note_length
 from pianohand.plan.durations import AFTER_HIT, MIN_HOLD, MIN_IOI, RISE_AFTER, SETTLE
@@ -69,17 +68,8 @@ class Timeline:
 
 def tempo_mode(tempo: "str | float") -> tuple[str, float | None]:
     """("score" | "max" | "bpm", the BPM asked for or None) from ``"score"``, ``"max"`` or a number."""
-    if isinstance(tempo, str):
-        t = tempo.strip().lower()
-        if t in ("score", "max"):
-            return t, None
-        try:
-            tempo = float(t)
-        except ValueError:
-            raise ConfigError(f"tempo must be 'score', 'max' or a number of BPM, got {tempo!r}") from None
-    if not (tempo > 0 and math.isfinite(tempo)):
-        raise ConfigError(f"tempo must be a positive number of BPM, got {tempo}")
-    return "bpm", float(tempo)
+    value = values.tempo(tempo)
+    return (value, None) if isinstance(value, str) else ("bpm", value)
 
 
 def chord_press_delays(note_chord: list[int], delays: np.ndarray, n_chords: int) -> np.ndarray:

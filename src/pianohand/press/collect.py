@@ -28,15 +28,19 @@ from typing import Callable, Iterator, Sequence
 import mujoco
 import numpy as np
 
+from pianohand.bounds import MAX_PRESS_SECONDS
 from pianohand.errors import ConfigError
+from pianohand.fileio import read_text
 from pianohand.hand.fingers import REFERENCE_KEYS, Finger, parse_finger
 from pianohand.ik import HandIK, HoverSpec
 from pianohand.ik.poses import PressPoses
 from pianohand.press.profile import FREEZE_AFTER, HOLD_EASE, ease_phase, hold_reference, lift_phase, press_phase
 from pianohand.scene import Scene, build_scene
 from pianohand.sim import Simulator
+from pianohand.values import is_integer
 from pianohand.version import __version__
 
+FIX = "give a collection CSV written by `pianohand collect`"
 COLUMNS = ("attempt", "finger", "key", "j2", "j3", "j4", "time_from_start", "velocity", "duration_to_signal", "others")
 HOLD_AFTER = 0.15  # s simulated after the waypoint is reached, for a late note-on
 CHUNK = 0.1  # s simulated between checks for the target's note-on
@@ -77,8 +81,11 @@ class CollectSettings:
             lo, hi = getattr(self, name)
             if not (lo <= hi) or not (math.isfinite(lo) and math.isfinite(hi)):
                 raise ConfigError(f"{name} must be (low, high) with low ≤ high, got {(lo, hi)}")
-        if self.time_range[0] <= 0:
-            raise ConfigError("time_from_start must be positive")
+        if not 0 < self.time_range[0] <= self.time_range[1] <= MAX_PRESS_SECONDS:
+            raise ConfigError(
+                f"time_range must lie in (0, {MAX_PRESS_SECONDS:g}] s (a press's time_from_start), "
+                f"got {self.time_range}"
+            )
 
     def hover_spec(self) -> HoverSpec:
         """The :class:`~pianohand.ik.HoverSpec` these presses hover by."""
@@ -293,22 +300,27 @@ def hover_settings(header: dict[str, str]) -> dict[str, float]:
 def read_header(path: str | Path) -> dict[str, str]:
     """The ``# key: value`` settings lines at the top of a collection file."""
     out = {}
-    with open(path, newline="") as fh:
-        for line in fh:
-            if not line.startswith("#"):
-                break
-            k, _, v = line[1:].partition(":")
-            out[k.strip()] = v.strip()
+    for line in read_text(path, "collection", FIX).splitlines():
+        if not line.startswith("#"):
+            break
+        k, _, v = line[1:].partition(":")
+        out[k.strip()] = v.strip()
     return out
 
 
 def existing_attempts(path: str | Path) -> set[int]:
-    with open(path, newline="") as fh:
-        rows = csv.reader(line for line in fh if not line.startswith("#"))
-        header = next(rows, None)
-        if header is None or tuple(header) != COLUMNS:
-            raise ConfigError(f"{path} is not a pianohand collection (expected columns {', '.join(COLUMNS)})")
-        return {int(r[0]) for r in rows if r}
+    """The attempt numbers a collection file already holds."""
+    rows = csv.reader(line for line in read_text(path, "collection", FIX).splitlines() if not line.startswith("#"))
+    header = next(rows, None)
+    if header is None or tuple(header) != COLUMNS:
+        raise ConfigError(f"{path} is not a pianohand collection (expected columns {', '.join(COLUMNS)})")
+    done = set()
+    for n, r in enumerate(rows, start=1):
+        if r and not is_integer(r[0]):
+            raise ConfigError(f"{path}: row {n} has no attempt number ({r[0][:20]!r}); fix or remove it")
+        if r:
+            done.add(int(r[0]))
+    return done
 
 
 def collect(

@@ -11,8 +11,12 @@ from pathlib import Path
 import numpy as np
 
 from pianohand.errors import ConfigError
+from pianohand.fileio import read_text
 from pianohand.hand.fingers import parse_finger
 from pianohand.press.collect import COLUMNS, read_header
+from pianohand.values import integer
+
+INTEGERS = {"attempt": (0, None), "key": (0, 127), "velocity": (0, 127), "others": (0, 127)}  # column: range
 
 
 @dataclass(frozen=True)
@@ -45,13 +49,13 @@ def load_press_data(path: str | Path) -> PressData:
     """Read a collection CSV; a clear error for a missing file, an empty one, missing
     columns, unparsable or NaN values, or unknown fingers."""
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path} does not exist: collect data first with `pianohand collect`")
-    raw = path.read_bytes()
-    if not raw.strip():
-        raise ConfigError(f"{path} is empty: collect data first with `pianohand collect`")
+    fix = "collect data first with `pianohand collect`"
+    text = read_text(path, "collection", fix)
+    if not text.strip():
+        raise ConfigError(f"{path} is empty: {fix}")
     header = read_header(path)
-    lines = [ln for ln in raw.decode("utf-8", errors="replace").splitlines() if ln and not ln.startswith("#")]
+    raw = text.encode("utf-8")
+    lines = [ln for ln in text.splitlines() if ln and not ln.startswith("#")]
     reader = csv.reader(lines)
     cols = next(reader, None)
     if cols is None:
@@ -70,6 +74,8 @@ def load_press_data(path: str | Path) -> PressData:
                 v = r[idx[c]]
                 if c == "finger":
                     out[c].append(parse_finger(v).code)
+                elif c in INTEGERS:
+                    out[c].append(integer(v, c, *INTEGERS[c]))
                 elif c == "duration_to_signal":
                     out[c].append(float(v) if v else math.nan)
                 else:

@@ -84,6 +84,12 @@ def shortest_time(distance: float, max_velocity: float, max_acceleration: float)
     return max(_PEAK_SPEED * distance / max_velocity, math.sqrt(_PEAK_ACCELERATION * distance / max_acceleration))
 
 
+def busy(press: HandPress, start: float, lift_start: float) -> tuple[tuple[float, float], ...]:
+    """The spans (s) in which :func:`descent` and :func:`holding` change; between and after
+    them both hold."""
+    return (start, start + press.descent_time + EASE), (lift_start, lift_start + press.lift_time)
+
+
 def descent(times: np.ndarray, press: HandPress, start: float, lift_start: float) -> np.ndarray:
     """How far below its hover pose (m, ≥ 0) the hand is held at ``times``: from ``start``
     along the quintic toward the waypoint, never past the hold (the keys' stops), and from

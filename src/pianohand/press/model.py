@@ -9,6 +9,7 @@ alone. All of a hand's models live in one file.
 from __future__ import annotations
 
 import hashlib
+import io
 import math
 import os
 import time
@@ -20,7 +21,7 @@ import numpy as np
 import torch
 
 from pianohand.errors import ConfigError
-from pianohand.fileio import atomic_open
+from pianohand.fileio import atomic_open, read_input
 from pianohand.hand.fingers import FINGERS, parse_finger
 from pianohand.keyboard.layout import KeyDimensions
 from pianohand.keyboard.sensing import VelocitySensing
@@ -257,10 +258,40 @@ def weights_digest(contents: dict) -> str:
     return h.hexdigest()
 
 
+def contents_digest(contents: dict) -> str:
+    """SHA-256 over every field of a model file but its digests (dict keys sorted, tensors
+    by dtype, shape and bytes): any change to any field fails the check."""
+    h = hashlib.sha256()
+
+    def feed(x) -> None:
+        if isinstance(x, dict):
+            h.update(b"{")
+            for k in sorted(x, key=str):
+                if k not in ("weights_sha256", "contents_sha256"):
+                    h.update(repr(str(k)).encode())
+                    feed(x[k])
+            h.update(b"}")
+        elif isinstance(x, (list, tuple)):
+            h.update(b"[")
+            for v in x:
+                feed(v)
+            h.update(b"]")
+        elif isinstance(x, torch.Tensor):
+            t = x.detach().cpu().contiguous()
+            h.update(f"T{t.dtype}{tuple(t.shape)}".encode())
+            h.update(t.numpy().tobytes())
+        else:
+            h.update(f"{type(x).__name__}:{x!r};".encode())
+
+    feed(contents)
+    return h.hexdigest()
+
+
 def save(contents: dict, path: str | Path) -> None:
-    """Write a model file atomically, with the digest of its weights."""
+    """Write a model file atomically, with the digests of its weights and of all its fields."""
+    full = {**contents, "weights_sha256": weights_digest(contents)}
     with atomic_open(path, "wb") as fh:
-        torch.save({**contents, "weights_sha256": weights_digest(contents)}, fh)
+        torch.save({**full, "contents_sha256": contents_digest(full)}, fh)
 
 
 class PressModel:
@@ -287,17 +318,17 @@ class PressModel:
         """Load a model file (``torch.load(weights_only=True)``: it can never run code);
         refuse one that is not a press model, or was made for another hand or other keys."""
         path = Path(path)
-        if not path.is_file():
-            raise ConfigError(f"press model {path} does not exist: train one with `pianohand train-mdn`")
+        fix = "train one with `pianohand train-mdn`"
+        raw = read_input(path, "press model", fix)
+        if raw[:4] != b"PK\x03\x04":
+            raise ConfigError(f"{path} is not a press model (not a PyTorch model file): {fix}")
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)  # torch's notes on foreign pickle protocols
-                contents = torch.load(path, map_location="cpu", weights_only=True)
+                contents = torch.load(io.BytesIO(raw), map_location="cpu", weights_only=True)
         except Exception as exc:  # pickle errors, zip errors, refused globals
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise ConfigError(
-                f"{path} is not a readable press model ({first[:120]}): retrain it with `pianohand train-mdn`"
-            ) from None
+            raise ConfigError(f"{path} is not a readable press model ({first[:120]}): {fix}") from None
         if not isinstance(contents, dict) or contents.get("format") != FORMAT:
             raise ConfigError(f"{path} is not a pianohand press model")
         if contents.get("format_version") != FORMAT_VERSION:
@@ -312,14 +343,14 @@ class PressModel:
         if contents.get("key_model") != key_model():
             raise ConfigError(f"{path} was trained on keys with other dimensions or sensing: retrain it for these keys")
         try:
-            intact = contents.get("weights_sha256") == weights_digest(contents)
-        except (AttributeError, KeyError, TypeError):
+            intact = contents.get("contents_sha256") == contents_digest(contents)
+        except (AttributeError, KeyError, TypeError, RuntimeError):
             intact = False
         if not intact:
-            raise ConfigError(f"{path} is damaged (its weights do not match their checksum): retrain it")
+            raise ConfigError(f"{path} is damaged (its fields do not match their checksum): retrain it")
         try:
             return cls(contents, str(path))
-        except (KeyError, RuntimeError, TypeError) as exc:
+        except (KeyError, RuntimeError, TypeError, ValueError, AttributeError) as exc:
             raise ConfigError(f"{path} is damaged ({type(exc).__name__}): retrain it") from None
 
     @classmethod
@@ -434,6 +465,7 @@ __all__ = [
     "PressModel",
     "PressParams",
     "TrainSettings",
+    "contents_digest",
     "default_model_path",
     "key_model",
     "save",

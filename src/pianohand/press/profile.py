@@ -69,6 +69,11 @@ class PressTimes:
         """How far along the press (0-1) the reference has come when it stops."""
         return smoothstep5(self.stop / self.duration)
 
+    def busy(self) -> tuple[tuple[float, float], ...]:
+        """The spans (s) in which the press's offsets change; between and after them they
+        hold (the hold reference, and zero once lifted)."""
+        return (self.start, self.start + self.stop + HOLD_EASE), (self.lift_start, self.lift_start + self.lift_time)
+
     def segments(
         self, times: np.ndarray, hover: np.ndarray, goal: np.ndarray, stopped: np.ndarray, held: np.ndarray
     ) -> list[tuple[slice, np.ndarray]]:

@@ -183,12 +183,14 @@ def assign_fingers(score: Score, spans: Spans | None = None, fingers: "tuple[int
             cache[sig] = _chord_states(chord, spans, allowed)
         return cache[sig]
 
-    chords, skipped = [], []
+    chords, skipped, refingered = [], [], []
     for chord in score.chords():
-        chord, dropped = _playable(chord, states_of)
+        chord, dropped, anew = _playable(chord, states_of)
         skipped += dropped
+        refingered += anew
         if chord:
             chords.append(chord)
+    score = replace(score, refingered=score.refingered + tuple(refingered))
     if not chords:
         return score.with_notes([], skipped)
     terms: dict = {}
@@ -213,9 +215,11 @@ def assign_fingers(score: Score, spans: Spans | None = None, fingers: "tuple[int
     return score.with_notes(notes, skipped)
 
 
-def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], list[Skip]]:
-    """The chord cut down until some finger assignment can play it, and what was cut."""
+def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], list[Skip], list[Note]]:
+    """The chord cut down until some finger assignment can play it, what was cut, and the
+    notes (as given) whose given fingers cannot play it, so they are chosen anew."""
     skipped: list[Skip] = []
+    anew: list[Note] = []
     notes = list(chord)
     if len(set(n.pitch for n in notes)) < len(notes):
         seen, keep = set(), []
@@ -238,6 +242,7 @@ def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], lis
         notes = [n for n in notes if id(n) not in drop]
     while notes and not len(states_of(tuple(notes))):
         if any(n.finger is not None for n in notes) and len(states_of(tuple(replace(n, finger=None) for n in notes))):
+            anew += [n for n in notes if n.finger is not None]
             notes = [replace(n, finger=None) for n in notes]
             continue
         if len(notes) == 1:  # a single note always fits some finger unless its given finger is impossible
@@ -251,4 +256,4 @@ def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], lis
             )
         )
         notes.remove(skipped[-1].note)
-    return tuple(notes), skipped
+    return tuple(notes), skipped, anew
