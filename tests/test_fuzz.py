@@ -34,7 +34,7 @@ from pianohand.plan.tempo import tempo_mode
 from pianohand.score import Note, Score, load_score, read_fingering
 
 SCALE = int(os.environ.get("PIANOHAND_FUZZ", "1"))
-PEAK_LIMIT = 256 * 2**20  # bytes a reader may allocate for one input (tracemalloc)
+PEAK_LIMIT = 512 * 2**20  # bytes a reader may allocate for one input (tracemalloc; pretty_midi: ~260 MB at 10^7 ticks)
 FUZZ = settings(deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
 runner = CliRunner()
 

@@ -238,6 +238,16 @@ def test_paths_that_are_not_files(tmp_path):
     _one_line(["play", "--fingering", tmp_path / "none.txt", "--out", tmp_path / "o"], "none.txt does not exist")
 
 
+def test_an_unreadable_input_is_not_called_an_output(tmp_path, monkeypatch):
+    def refuse(path, mode="r", *args, **kwargs):
+        raise PermissionError(13, "Permission denied", str(path))
+
+    song = _file(tmp_path, "s.mid", midi_bytes([(0, 96, 60)]))
+    monkeypatch.setattr("pianohand.fileio.open", refuse, raising=False)
+    line = _one_line(["play", song, "--out", tmp_path / "o"], "cannot read", "Permission denied", "MIDI file")
+    assert "--out" not in line and not (tmp_path / "o").exists()
+
+
 @pytest.mark.parametrize(
     "content, words",
     [
