@@ -28,6 +28,7 @@ from pianohand.ik.reach import reach_table, write_csv, write_heatmap
 from pianohand.keyboard.layout import Keyboard
 from pianohand.keyboard.notes import note_name, parse_note
 from pianohand.live import list_ports
+from pianohand.outputs import Outputs
 from pianohand.performance import DEFAULT_SONG, PlayOptions
 from pianohand.performance import play as run_play
 from pianohand.press.calibrate import calibrate_contents
@@ -181,10 +182,13 @@ def reach(
     """Reachability of the hand (thesis §3.8.4): finger-pair spans, chords, crossings."""
     try:
         base_note = parse_note(base)
-        table = reach_table(HandIK(build_scene(hand=hand)), base_note, max_interval)
         folder = Path(out)
-        write_csv(table, folder / "reach.csv")
-        write_heatmap(table, folder / "reach.png")
+        targets = {"csv": folder / "reach.csv", "png": folder / "reach.png"}
+        names = {"csv": "--out's reach.csv", "png": "--out's reach.png"}
+        with Outputs(targets, names, force=True) as outputs:
+            table = reach_table(HandIK(build_scene(hand=hand)), base_note, max_interval)
+            write_csv(table, outputs.path("csv"))
+            write_heatmap(table, outputs.path("png"))
     except PianohandError as exc:
         _fail(exc)
     except OSError as exc:
