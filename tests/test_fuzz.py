@@ -53,8 +53,9 @@ class Tally:
     def __init__(self, name: str):
         self.name, self.inputs, self.worst, self.exits = name, 0, 0, {}
 
-    def run(self, fn, *args):
-        """``fn(*args)`` under tracemalloc: its result, or the PianohandError it raised."""
+    def run(self, fn, *args, new_input: bool = True):
+        """``fn(*args)`` under tracemalloc: its result, or the PianohandError it raised
+        (``new_input``: one more input; False for another reading of the same one)."""
         tracemalloc.start()
         try:
             got = fn(*args)
@@ -66,7 +67,7 @@ class Tally:
         finally:
             self.worst = max(self.worst, tracemalloc.get_traced_memory()[1])
             tracemalloc.stop()
-            self.inputs += 1
+            self.inputs += new_input
             assert self.worst <= PEAK_LIMIT, f"{self.name}: one input allocated {self.worst / 2**20:.0f} MB"
 
     def report(self) -> None:
@@ -270,11 +271,11 @@ OPTIONS = Tally("option values")
 @settings(FUZZ, max_examples=300 * SCALE)
 @given(text=OPTION_TEXT)
 def test_option_values_read_or_refused(text):
-    for fn in (parse_note, Keyboard.parse, tempo_mode, values.track, lambda t: values.pair(t, "--time-range")):
-        got = OPTIONS.run(fn, text)
+    readers = (parse_note, Keyboard.parse, tempo_mode, values.track, lambda t: values.pair(t, "--time-range"))
+    for k, fn in enumerate(readers):
+        got = OPTIONS.run(fn, text, new_input=k == 0)
         if isinstance(got, PianohandError):
             _one_line(got)
-    OPTIONS.inputs -= 4  # one input, five readers
 
 
 # ------------------------------------------------------------------ the CLI, whole runs

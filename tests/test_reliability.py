@@ -14,6 +14,7 @@ from typer.testing import CliRunner
 from inputs import goals_json, midi_bytes, smpte
 from pianohand.bounds import MAX_SECONDS
 from pianohand.cli import app
+from pianohand.errors import ConfigError
 from pianohand.plan import Planner
 from pianohand.press.model import PressModel, default_model_path
 from pianohand.scene import build_scene
@@ -70,7 +71,7 @@ def test_a_performance_longer_than_the_limit_is_refused_before_sampling():
     """The written piece fits, but played at 1 BPM it would not."""
     score = Score(tuple(Note(k * 60.0, k * 60.0 + 1.0, 60 + 2 * (k % 3), 64) for k in range(100)), tempi=(60.0,))
     planner = Planner(build_scene(keyboard="48-84"))
-    with pytest.raises(Exception, match="would last") as e:
+    with pytest.raises(ConfigError, match="would last") as e:
         planner.plan(score, tempo=1.0)
     assert f"{MAX_SECONDS / 3600:g} h" in str(e.value) and "--tempo" in str(e.value)
 

@@ -14,7 +14,7 @@ TEMPO_RANGE = (1.0, 1000.0)  # BPM a tempo may be set to
 MAX_PRESS_SECONDS = 10.0  # the longest single press (time_from_start) a collection draws
 
 
-def hours(seconds: float) -> str:
+def length_text(seconds: float) -> str:
     """A length for a message: '2 h', '15.5 min', '3.2e+07 h'."""
     if seconds >= 3600:
         h = seconds / 3600

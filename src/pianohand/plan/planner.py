@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from pianohand.bounds import MAX_SECONDS, hours
+from pianohand.bounds import MAX_SECONDS, length_text
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import REFERENCE_KEYS
 from pianohand.hand.limits import hand_joint_limits
@@ -238,7 +238,7 @@ def _check_length(planned: list, bpm: float | None) -> None:
         return
     fix = f"choose --tempo {bpm * end / MAX_SECONDS:.3g} or faster" if bpm else "shorten the piece"
     raise ConfigError(
-        f"as planned the performance would last {hours(end)}: pianohand plays at most {hours(MAX_SECONDS)}; {fix}"
+        f"as planned the performance would last {length_text(end)}: pianohand plays at most {length_text(MAX_SECONDS)}; {fix}"
     )
 
 

@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from pianohand.bounds import MAX_NOTES, MAX_SECONDS, hours
+from pianohand.bounds import MAX_NOTES, MAX_SECONDS, length_text
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_input
 from pianohand.hand.fingers import parse_finger
@@ -50,7 +50,7 @@ class PressGoal:
             raise ConfigError(f"target velocities must be 1..127, got {list(self.target_velocities)}")
         if any(not (0 < t <= MAX_SECONDS) for t in self.press_time):
             raise ConfigError(
-                f"press_time must be seconds in (0, {MAX_SECONDS:g}] ({hours(MAX_SECONDS)}), got {list(self.press_time)}"
+                f"press_time must be seconds in (0, {MAX_SECONDS:g}] ({length_text(MAX_SECONDS)}), got {list(self.press_time)}"
             )
 
 
@@ -131,12 +131,12 @@ def load_press_goals(path: str | Path, tempo: float = 120.0) -> tuple[list[Press
         t += whole / g.note_divisor
         if t > MAX_SECONDS:
             raise ConfigError(
-                f"{path} lasts more than {hours(MAX_SECONDS)} at {tempo:g} BPM (note_divisor too small?): "
-                f"pianohand plays pieces of at most {hours(MAX_SECONDS)}"
+                f"{path} lasts more than {length_text(MAX_SECONDS)} at {tempo:g} BPM (note_divisor too small?): "
+                f"pianohand plays pieces of at most {length_text(MAX_SECONDS)}"
             )
     end = max(n.offset for n in notes)
     if end > MAX_SECONDS:
         raise ConfigError(
-            f"{path} holds a note until {hours(end)}: pianohand plays pieces of at most {hours(MAX_SECONDS)}"
+            f"{path} holds a note until {length_text(end)}: pianohand plays pieces of at most {length_text(MAX_SECONDS)}"
         )
     return goals, Score(tuple(notes), name=path.stem, tempi=(float(tempo),), source=str(path))

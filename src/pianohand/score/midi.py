@@ -18,7 +18,7 @@ import mido
 import numpy as np
 import pretty_midi
 
-from pianohand.bounds import MAX_NOTES, MAX_SECONDS, MAX_TICKS, hours
+from pianohand.bounds import MAX_NOTES, MAX_SECONDS, MAX_TICKS, length_text
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_input
 from pianohand.score.score import Note, Score
@@ -84,7 +84,7 @@ def _check(mf: mido.MidiFile, path: Path) -> None:
             notes += msg.type == "note_on" and msg.velocity > 0
     if last_second > MAX_SECONDS:
         raise ConfigError(
-            f"{path} lasts {hours(last_second)}: pianohand plays pieces of at most {hours(MAX_SECONDS)}; "
+            f"{path} lasts {length_text(last_second)}: pianohand plays pieces of at most {length_text(MAX_SECONDS)}; "
             "shorten it (or fix a note held too long)"
         )
     if last_tick > MAX_TICKS:
