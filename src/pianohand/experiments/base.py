@@ -23,6 +23,7 @@ from matplotlib.figure import Figure
 from pianohand.errors import ConfigError
 from pianohand.evaluation import evaluate
 from pianohand.fileio import atomic_open
+from pianohand.outputs import Outputs
 from pianohand.plan import Planner
 from pianohand.scene import KeyboardPose, build_scene
 from pianohand.sim import simulate
@@ -122,14 +123,21 @@ def machine() -> str:
 
 def run(exp: Experiment, settings: Settings, progress: Progress = lambda n: None) -> dict:
     """Run ``exp``; write its CSV, JSON summary (computed from the CSV) and PNG into
-    ``settings.out``; return the summary."""
+    ``settings.out``, the three together or none; return the summary."""
     out = Path(settings.out)
+    targets = {ext: out / f"{exp.name}.{ext}" for ext in ("csv", "json", "png")}
+    with Outputs(targets, {ext: f"--out's {p.name}" for ext, p in targets.items()}, force=True) as outputs:
+        return _run(exp, settings, progress, outputs)
+
+
+def _run(exp: Experiment, settings: Settings, progress: Progress, outputs: Outputs) -> dict:
+    """The rows, then the CSV, the summary from it and the figure, to their staging paths."""
     t0 = time.perf_counter()
     rows = list(exp.rows(settings, progress))
     wall = time.perf_counter() - t0
     if not rows:
         raise ConfigError(f"experiment {exp.name} produced no results")
-    csv_path, json_path, png_path = (out / f"{exp.name}.{ext}" for ext in ("csv", "json", "png"))
+    csv_path, json_path, png_path = (outputs.path(ext) for ext in ("csv", "json", "png"))
     write_rows(csv_path, exp.columns, rows)
     back = read_rows(csv_path)
     summary = {
