@@ -1,9 +1,10 @@
-"""Fuzzing: generated MIDI files, PressGoal JSON, fingering files and option values through
+"""Fuzzing: generated MIDI files, PressGoal JSON, fingering files, collection CSVs, damaged
+model files and option values through
 the readers and the CLI.
 
 Every input must give a valid result or a PianohandError of one line, no other exception,
 leave the input unchanged, stay within a memory bound, and leave a whole output set or none.
-CI runs about 2,100 inputs in about a minute; ``PIANOHAND_FUZZ=10`` runs ten times as many
+CI runs about 2,400 inputs in about half a minute; ``PIANOHAND_FUZZ=10`` runs ten times as many
 (and, from 2 on, a half-hour piece in a subprocess), and ``PIANOHAND_FUZZ_REPORT=FILE``
 appends each test's input count and worst peak memory to FILE as JSON lines.
 """
@@ -18,6 +19,7 @@ import sys
 import tracemalloc
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -31,6 +33,8 @@ from pianohand.errors import PianohandError
 from pianohand.keyboard.layout import Keyboard
 from pianohand.keyboard.notes import parse_note
 from pianohand.plan.tempo import tempo_mode
+from pianohand.press.data import load_press_data
+from pianohand.press.model import PressModel, contents_digest, default_model_path
 from pianohand.score import Note, Score, load_score, read_fingering
 
 SCALE = int(os.environ.get("PIANOHAND_FUZZ", "1"))
@@ -43,7 +47,7 @@ runner = CliRunner()
 def report():
     """After the module: each test's input count and worst peak to PIANOHAND_FUZZ_REPORT."""
     yield
-    for tally in (MIDI, GOALS, FINGERING, OPTIONS, PLAYS, HOSTILE_RUNS):
+    for tally in (MIDI, GOALS, FINGERING, COLLECTIONS, MODELS, OPTIONS, PLAYS, HOSTILE_RUNS):
         tally.report()
 
 
@@ -257,6 +261,66 @@ def test_fingering_files_read_or_refused(tmp_path_factory, lines):
     else:
         assert all(n.finger is None or 1 <= n.finger <= 5 for n in got.notes)
     assert path.read_text() == text
+
+
+# ------------------------------------------------------------------ collections and models
+CSV_HEADER = "attempt,finger,key,j2,j3,j4,time_from_start,velocity,duration_to_signal,others"
+CSV_CELLS = st.one_of(
+    st.sampled_from(["0", "1", "62", "ff", "th", "0.3", "0.5", "40", "0.09", "", "inf", "nan", "1e300", "-1", "²"]),
+    st.text(max_size=4).filter(lambda t: "," not in t and "\n" not in t and "\r" not in t),
+)
+CSV_ROWS = st.one_of(
+    st.tuples(
+        st.integers(0, 99).map(str),
+        st.sampled_from(["ff", "mf", "th"]),
+        st.sampled_from(["60", "62", "64"]),
+        st.floats(0, 1.5).map(str),
+        st.floats(0, 1.5).map(str),
+        st.floats(0, 1.2).map(str),
+        st.floats(0.2, 1.75).map(str),
+        st.integers(0, 127).map(str),
+        st.sampled_from(["0.08", "0.1", ""]),
+        st.just("0"),
+    ).map(list),
+    st.lists(CSV_CELLS, max_size=11),
+)
+COLLECTIONS = Tally("collection reader")
+
+
+@settings(FUZZ, max_examples=200 * SCALE)
+@given(header=st.sampled_from(["# hand: builtin\n", "", "# x\n"]), rows=st.lists(CSV_ROWS, max_size=5))
+def test_collections_read_or_refused(tmp_path_factory, header, rows):
+    path = tmp_path_factory.mktemp("collection") / "presses.csv"
+    text = header + CSV_HEADER + "\n" + "\n".join(",".join(r) for r in rows) + "\n"
+    path.write_text(text)
+    got = COLLECTIONS.run(load_press_data, path)
+    if isinstance(got, PianohandError):
+        _one_line(got, path)
+    else:
+        assert len(got) == sum(1 for r in rows if ",".join(r)) and np.all(np.isfinite(got.time_from_start))
+    assert path.read_text() == text
+
+
+MODEL = default_model_path("builtin").read_bytes()
+MODELS = Tally("press-model reader")
+
+
+@settings(FUZZ, max_examples=60 * SCALE)
+@given(at=st.integers(0, len(MODEL) - 1), change=st.sampled_from(["flip", "cut", "insert"]), byte=st.integers(1, 255))
+def test_damaged_models_refused(tmp_path_factory, at, change, byte):
+    raw = {
+        "flip": MODEL[:at] + bytes([MODEL[at] ^ byte]) + MODEL[at + 1 :],
+        "cut": MODEL[:at],
+        "insert": MODEL[:at] + bytes([byte]) + MODEL[at:],
+    }[change]
+    path = tmp_path_factory.mktemp("model") / "press.pt"
+    path.write_bytes(raw)
+    got = MODELS.run(PressModel.load, path)
+    if isinstance(got, PianohandError):
+        _one_line(got, path)
+    else:  # a byte the zip reader ignores (a header's time stamp, padding): the same model, every field
+        assert contents_digest(got.contents) == contents_digest(PressModel.default().contents)
+    assert path.read_bytes() == raw
 
 
 # ------------------------------------------------------------------ option values
