@@ -1,6 +1,5 @@
 """Fuzzing: generated MIDI files, PressGoal JSON, fingering files, collection CSVs, damaged
-model files and option values through
-the readers and the CLI.
+model files and option values through the readers and the CLI.
 
 Every input must give a valid result or a PianohandError of one line, no other exception,
 leave the input unchanged, stay within a memory bound, and leave a whole output set or none.
