@@ -6,8 +6,8 @@ hours of simulation or gigabytes of memory; each error that enforces one names i
 
 from __future__ import annotations
 
-MAX_SECONDS = 7200.0  # longest performance, written or played (2 h: the longest concert piece)
-MAX_NOTES = 100_000  # notes in one score (MAESTRO's longest performances hold ~20,000)
+MAX_SECONDS = 7200.0  # longest performance, written or played (2 h: longer than almost any single piece)
+MAX_NOTES = 100_000  # notes in one score (a MAESTRO performance holds ~5,900 on average)
 MAX_FILE_BYTES = 64 * 2**20  # largest input file read whole (MIDI, JSON, fingering, CSV)
 MAX_TICKS = 10_000_000  # the last event of a MIDI file (pretty_midi reads no further)
 TEMPO_RANGE = (1.0, 1000.0)  # BPM a tempo may be set to
