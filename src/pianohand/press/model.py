@@ -8,7 +8,6 @@ alone. All of a hand's models live in one file.
 
 from __future__ import annotations
 
-import hashlib
 import io
 import math
 import os
@@ -26,6 +25,7 @@ from pianohand.hand.fingers import FINGERS, parse_finger
 from pianohand.keyboard.layout import KeyDimensions
 from pianohand.keyboard.sensing import VelocitySensing
 from pianohand.press.calibration import choose, played_range, release_delays
+from pianohand.press.checksum import contents_digest, weights_digest
 from pianohand.press.data import PressData
 from pianohand.press.duration import DurationMLP
 from pianohand.press.mdn import MDN, most_likely, nll
@@ -243,48 +243,6 @@ def train(
         "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
     return contents, metrics
-
-
-def weights_digest(contents: dict) -> str:
-    """SHA-256 over every finger's network weights (in a fixed order): a damaged file whose
-    zip structure survived still fails this check."""
-    h = hashlib.sha256()
-    for code in sorted(contents.get("fingers", {})):
-        f = contents["fingers"][code]
-        for state in [f.get("mdn_state", {})] + list(f.get("duration_states", [])):
-            for name in sorted(state):
-                h.update(name.encode())
-                h.update(state[name].detach().cpu().contiguous().numpy().tobytes())
-    return h.hexdigest()
-
-
-def contents_digest(contents: dict) -> str:
-    """SHA-256 over every field of a model file but its digests (dict keys sorted, tensors
-    by dtype, shape and bytes): any change to any field fails the check."""
-    h = hashlib.sha256()
-
-    def feed(x) -> None:
-        if isinstance(x, dict):
-            h.update(b"{")
-            for k in sorted(x, key=str):
-                if k not in ("weights_sha256", "contents_sha256"):
-                    h.update(repr(str(k)).encode())
-                    feed(x[k])
-            h.update(b"}")
-        elif isinstance(x, (list, tuple)):
-            h.update(b"[")
-            for v in x:
-                feed(v)
-            h.update(b"]")
-        elif isinstance(x, torch.Tensor):
-            t = x.detach().cpu().contiguous()
-            h.update(f"T{t.dtype}{tuple(t.shape)}".encode())
-            h.update(t.numpy().tobytes())
-        else:
-            h.update(f"{type(x).__name__}:{x!r};".encode())
-
-    feed(contents)
-    return h.hexdigest()
 
 
 def save(contents: dict, path: str | Path) -> None:
