@@ -283,3 +283,10 @@ def test_a_long_held_note_costs_no_more_samples():
     # (the finger's servo settling against it), then is still too.
     assert sizes[1.0][0] == sizes[30.0][0] == sizes[120.0][0] < 200, sizes
     assert sizes[120.0][1] <= 1.05 * sizes[30.0][1] < 5000, sizes
+
+
+def test_view_without_a_display_is_refused_before_any_work(tmp_path, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    _one_line(["play", "--view", "--out", tmp_path / "o"], "--view needs a display", "--video")
+    assert not (tmp_path / "o").exists()

@@ -30,7 +30,7 @@ from pianohand.outputs import Outputs
 from pianohand.plan import Plan, Planner
 from pianohand.press.model import PressModel
 from pianohand.render import render_audio, render_video
-from pianohand.scene import build_scene
+from pianohand.scene import Scene, build_scene
 from pianohand.score.load import load_score
 from pianohand.score.score import Score, fit_to_range
 from pianohand.sim import Recording, simulate
@@ -105,6 +105,8 @@ def play(
     existing ones are refused unless ``options.force``."""
     if options.port and (options.video or options.view):
         raise ConfigError("--port plays live and keeps no frames: render --video or --view in a separate run")
+    if options.view and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        raise ConfigError("--view needs a display (none found): use --video out.mp4 instead")
     song = Path(song) if song is not None else DEFAULT_SONG
     out = Path(out) if out is not None else default_out(song)
     targets = {"midi": out / "played.mid", "report": out / "report.json"}
@@ -114,12 +116,14 @@ def play(
             targets[key], names[key] = Path(getattr(options, key)), f"--{key}"
     inputs = [Path(p) for p in (song, options.fingering, options.model) if p]
     with Outputs(targets, names, inputs, options.force) as outputs:
-        perf = _perform(song, options, progress, outputs)
+        perf, scene = _perform(song, options, progress, outputs)
     perf.files = targets
+    if options.view:  # after the outputs are in place: closing the viewer loses nothing
+        view(scene, perf.recording)
     return perf
 
 
-def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> Performance:
+def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tuple[Performance, Scene]:
     """Load, plan, simulate, evaluate; write every output to its staging path."""
     score = load_score(
         song, track=options.track, channel=options.channel, transpose=options.transpose, fingering=options.fingering
@@ -153,9 +157,7 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> Pe
             outputs.path("video"),
             progress=progress(len(recording.info["qpos"])) if progress else None,
         )
-    if options.view:
-        view(scene, recording)
-    return perf
+    return perf, scene
 
 
 def view(scene, recording) -> None:
