@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from pathlib import Path
@@ -22,6 +21,7 @@ from pianohand.experiments import EXPERIMENTS, Settings
 from pianohand.experiments import experiment as find_experiment
 from pianohand.experiments import run as run_experiment
 from pianohand.experiments.results import write_results
+from pianohand.fileio import same_file
 from pianohand.hand.fingers import parse_finger
 from pianohand.ik import HandIK
 from pianohand.ik.reach import reach_table, write_csv, write_heatmap
@@ -468,7 +468,7 @@ def train_mdn(
     then calibrate them in simulation."""
     try:
         t0 = time.perf_counter()
-        if os.path.realpath(out) == os.path.realpath(data):
+        if same_file(out, data):
             raise PianohandError(f"--out names the data {data}: write the model elsewhere")
         pressed = load_press_data(data)
         if pressed.header.get("hand", "builtin") != hand:

@@ -40,6 +40,12 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", **kwargs) -> Iterator[
         raise
 
 
+def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
+    """Whether two paths name one file (symlinks followed as far as they lead; a path need
+    not exist)."""
+    return os.path.realpath(a) == os.path.realpath(b)
+
+
 def read_input(path: str | os.PathLike, what: str, fix: str, limit: int = MAX_FILE_BYTES) -> bytes:
     """The bytes of the input file ``path`` (a ``what``, e.g. 'MIDI file'), or a
     ConfigError naming the file, the problem and ``fix``: missing, a folder, a FIFO or

@@ -16,11 +16,7 @@ from pathlib import Path
 from typing import Iterable
 
 from pianohand.errors import ConfigError
-
-
-def _same(a: Path, b: Path) -> bool:
-    """Whether two paths name one file (symlinks followed as far as they lead)."""
-    return os.path.realpath(a) == os.path.realpath(b)
+from pianohand.fileio import same_file
 
 
 class Outputs:
@@ -35,12 +31,12 @@ class Outputs:
         names = list(self.targets)
         for i, a in enumerate(names):
             for b in names[i + 1 :]:
-                if _same(self.targets[a], self.targets[b]):
+                if same_file(self.targets[a], self.targets[b]):
                     raise ConfigError(
                         f"{options[a]} and {options[b]} both name {self.targets[a]}: give each output its own path"
                     )
             for src in inputs:
-                if src is not None and _same(self.targets[a], Path(src)):
+                if src is not None and same_file(self.targets[a], Path(src)):
                     raise ConfigError(f"{options[a]} names the input {src}: write the outputs elsewhere")
             if self.targets[a].is_dir():
                 raise ConfigError(f"{options[a]} names the folder {self.targets[a]}: give a file path")

@@ -23,7 +23,7 @@ from matplotlib.patches import Rectangle
 from pianohand.errors import ConfigError
 from pianohand.evaluation import Report, evaluate
 from pianohand.fileio import atomic_open
-from pianohand.hand.fingers import REFERENCE_KEYS
+from pianohand.hand.fingers import reference_span
 from pianohand.keyboard.notes import is_black, note_name
 from pianohand.live import play_live
 from pianohand.outputs import Outputs
@@ -82,9 +82,9 @@ def keyboard_for(score: Score, margin: int = KEYBOARD_MARGIN) -> str:
     pitches = [n.pitch for n in score.notes if LOWEST <= n.pitch <= HIGHEST]
     if not pitches:
         return f"{LOWEST}-{HIGHEST}"
-    references = [k for keys in REFERENCE_KEYS.values() for k in keys]
-    low = max(LOWEST, min(min(pitches) - margin, min(references)))
-    high = min(HIGHEST, max(max(pitches) + margin, max(references)))
+    first, last = reference_span()
+    low = max(LOWEST, min(min(pitches) - margin, first))
+    high = min(HIGHEST, max(max(pitches) + margin, last))
     while is_black(low):
         low -= 1
     while is_black(high):
@@ -105,8 +105,8 @@ def play(
     existing ones are refused unless ``options.force``."""
     if options.port and (options.video or options.view):
         raise ConfigError("--port plays live and keeps no frames: render --video or --view in a separate run")
-    if options.view and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-        raise ConfigError("--view needs a display (none found): use --video out.mp4 instead")
+    if options.view:
+        _need_display()
     song = Path(song) if song is not None else DEFAULT_SONG
     out = Path(out) if out is not None else default_out(song)
     targets = {"midi": out / "played.mid", "report": out / "report.json"}
@@ -160,10 +160,14 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tu
     return perf, scene
 
 
-def view(scene, recording) -> None:
-    """Replay a recording's frames in MuJoCo's interactive viewer, in real time."""
+def _need_display() -> None:
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         raise ConfigError("--view needs a display (none found): use --video out.mp4 instead")
+
+
+def view(scene, recording) -> None:
+    """Replay a recording's frames in MuJoCo's interactive viewer, in real time."""
+    _need_display()
     import mujoco.viewer  # noqa: PLC0415  (needs a display: loaded only for --view)
 
     data = mujoco.MjData(scene.model)

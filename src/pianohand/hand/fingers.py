@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from pianohand.errors import ConfigError
+from pianohand.keyboard.notes import is_black
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,15 @@ FINGERS: tuple[Finger, ...] = (
 #: from: its hover pose over the reference key, slid along the keyboard. The white keys are
 #: the five-finger position C4-G4 of the thesis' experiments; the black keys lie beside them.
 REFERENCE_KEYS: dict[int, tuple[int, int]] = {1: (60, 61), 2: (62, 61), 3: (64, 63), 4: (65, 66), 5: (67, 68)}
+
+
+def reference_span() -> tuple[int, int]:
+    """The white keys that bound every reference key (C4-A4): a keyboard must reach them
+    for the press poses to be solved."""
+    keys = [k for pair in REFERENCE_KEYS.values() for k in pair]
+    low, high = min(keys), max(keys)
+    return low - is_black(low), high + is_black(high)
+
 
 _LOOKUP: dict[str, Finger] = {}
 for _f in FINGERS:

@@ -25,7 +25,7 @@ import numpy as np
 
 from pianohand.bounds import MAX_SECONDS, length_text
 from pianohand.errors import ConfigError
-from pianohand.hand.fingers import REFERENCE_KEYS
+from pianohand.hand.fingers import reference_span
 from pianohand.hand.limits import hand_joint_limits
 from pianohand.ik import HandIK, HoverSpec
 from pianohand.ik.poses import PressPoses
@@ -222,8 +222,7 @@ def _refingered(score: Score, planned: list) -> list[Adjustment]:
 
 def _check_keyboard(scene: Scene) -> None:
     """A ConfigError when the keyboard lacks keys the press poses are solved over."""
-    kb, refs = scene.keyboard, [k for keys in REFERENCE_KEYS.values() for k in keys]
-    low, high = min(refs), max(refs) + 1  # to the white key above the highest (a keyboard ends on one)
+    kb, (low, high) = scene.keyboard, reference_span()
     if kb.lowest > low or kb.highest < high:
         raise ConfigError(
             f"the keyboard {note_name(kb.lowest)}-{note_name(kb.highest)} leaves out keys the hand's press poses "

@@ -30,19 +30,28 @@ from pianohand.scene import Scene
 from pianohand.score.score import Note
 
 
-def poses_and_moves(chords: list[Chord], planned: list[PlannedNote], times: np.ndarray) -> np.ndarray:
-    """Each pose held, and the move into it ending SETTLE (FINGER_SETTLE for a finger move)
-    before its chord's first press; where a later move begins before an earlier one is
-    done, the later one."""
-    q = np.tile(chords[0].pose, (times.size, 1))
+def moves(chords: list[Chord], planned: list[PlannedNote]) -> list[tuple[int, float, float]]:
+    """(chord, begin, end) of each move: it ends SETTLE (FINGER_SETTLE for a finger move)
+    before its chord's first press."""
     starts: dict[int, float] = {}
     for p in planned:
         starts[p.chord] = min(starts.get(p.chord, math.inf), p.press_start)
-    moving = [k for k in range(1, len(chords)) if chords[k].move is not None]
-    if not moving:
+    out = []
+    for k in range(1, len(chords)):
+        if chords[k].move is not None:
+            end = starts[k] - chords[k].settle
+            out.append((k, end - chords[k].move.duration, end))
+    return out
+
+
+def poses_and_moves(chords: list[Chord], planned: list[PlannedNote], times: np.ndarray) -> np.ndarray:
+    """Each pose held, and the move into it (:func:`moves`); where a later move begins
+    before an earlier one is done, the later one."""
+    q = np.tile(chords[0].pose, (times.size, 1))
+    spans = moves(chords, planned)
+    if not spans:
         return q
-    ends = [starts[k] - chords[k].settle for k in moving]
-    begins = [e - chords[k].move.duration for k, e in zip(moving, ends)]
+    moving, begins, ends = (list(x) for x in zip(*spans))
     first, arrive = np.searchsorted(times, begins), np.searchsorted(times, ends)
     # Each sample follows the last move begun by then: a move's samples run until a later one begins.
     until = np.minimum.accumulate(np.append(first, times.size)[::-1])[::-1][1:]
@@ -54,6 +63,11 @@ def poses_and_moves(chords: list[Chord], planned: list[PlannedNote], times: np.n
             q[lo:cut] = chords[k].move.sample(times[lo:cut] - begin).positions
         q[cut:hi] = chords[k].pose
     return q
+
+
+def _hand_times(mine: list[PlannedNote]) -> tuple[float, float]:
+    """When a hand press of these notes starts, and when it lifts: with its first note."""
+    return min(p.press_start for p in mine), min(p.lift_start for p in mine)
 
 
 class Reference:
@@ -99,27 +113,22 @@ class Reference:
         self, chords: list[Chord], planned: list[PlannedNote], by_chord: dict[int, list[PlannedNote]]
     ) -> list[tuple[float, float]]:
         """The spans in which the reference changes: moves, presses and lifts."""
-        spans = []
+        spans = [(begin, end) for _, begin, end in moves(chords, planned)]
         for k, c in enumerate(chords):
-            mine = by_chord.get(k, [])
-            if k and c.move is not None and mine:
-                arrive = min(p.press_start for p in mine) - c.settle
-                spans.append((arrive - c.move.duration, arrive))
-            if c.hand_press is not None and mine:
-                starts = (min(p.press_start for p in mine), min(p.lift_start for p in mine))
-                spans += hand.busy(c.hand_press, *starts)
+            if c.hand_press is not None:
+                spans += hand.busy(c.hand_press, *_hand_times(by_chord[k]))
         for p in planned:
             if chords[p.chord].hand_press is None:
-                times = PressTimes.for_note(
-                    p.press_start, p.params.time_from_start, p.onset, p.lift_start, self.lift_time
-                )
-                spans += times.busy()
+                spans += self._press_times(p).busy()
         return spans
+
+    def _press_times(self, p: PlannedNote) -> PressTimes:
+        return PressTimes.for_note(p.press_start, p.params.time_from_start, p.onset, p.lift_start, self.lift_time)
 
     def _hand_press(self, press: hand.HandPress, mine: list[PlannedNote], times: np.ndarray, q: np.ndarray) -> None:
         """The mount's descent, hold and lift, and each finger holding its key down,
         flexing as its own press does (zero outside the press, so only its samples change)."""
-        start, lift_start = min(p.press_start for p in mine), min(p.lift_start for p in mine)
+        start, lift_start = _hand_times(mine)
         window = slice(
             int(np.searchsorted(times, min(start, lift_start))),
             int(np.searchsorted(times, lift_start + press.lift_time, side="right")) + 1,
@@ -139,7 +148,7 @@ class Reference:
         f = p.note.finger
         press = self.chooser.press(pose, p.note, p.params)
         idx, base, own, goal = press.joints, press.hover, press.own, press.goal
-        timing = PressTimes.for_note(p.press_start, p.params.time_from_start, p.onset, p.lift_start, self.lift_time)
+        timing = self._press_times(p)
         reached = timing.reached
         frozen = base + reached * (goal - base)
         held = base + joints_of(p.params.hold) - own if p.params.hold else frozen

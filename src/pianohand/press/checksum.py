@@ -1,23 +1,10 @@
-"""Checksums of a press model file: of its weights, and of every one of its fields."""
+"""The checksum of a press model file: SHA-256 over every one of its fields."""
 
 from __future__ import annotations
 
 import hashlib
 
 import torch
-
-
-def weights_digest(contents: dict) -> str:
-    """SHA-256 over every finger's network weights (in a fixed order): a damaged file whose
-    zip structure survived still fails this check."""
-    h = hashlib.sha256()
-    for code in sorted(contents.get("fingers", {})):
-        f = contents["fingers"][code]
-        for state in [f.get("mdn_state", {})] + list(f.get("duration_states", [])):
-            for name in sorted(state):
-                h.update(name.encode())
-                h.update(state[name].detach().cpu().contiguous().numpy().tobytes())
-    return h.hexdigest()
 
 
 def contents_digest(contents: dict) -> str:
@@ -29,7 +16,7 @@ def contents_digest(contents: dict) -> str:
         if isinstance(x, dict):
             h.update(b"{")
             for k in sorted(x, key=str):
-                if k not in ("weights_sha256", "contents_sha256"):
+                if k not in ("weights_sha256", "contents_sha256"):  # the digests (weights': older files)
                     h.update(repr(str(k)).encode())
                     feed(x[k])
             h.update(b"}")

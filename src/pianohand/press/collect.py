@@ -37,7 +37,7 @@ from pianohand.ik.poses import PressPoses
 from pianohand.press.profile import FREEZE_AFTER, HOLD_EASE, ease_phase, hold_reference, lift_phase, press_phase
 from pianohand.scene import Scene, build_scene
 from pianohand.sim import Simulator
-from pianohand.values import is_integer
+from pianohand.values import integer
 from pianohand.version import __version__
 
 FIX = "give a collection CSV written by `pianohand collect`"
@@ -315,11 +315,11 @@ def existing_attempts(path: str | Path) -> set[int]:
     if header is None or tuple(header) != COLUMNS:
         raise ConfigError(f"{path} is not a pianohand collection (expected columns {', '.join(COLUMNS)})")
     done = set()
-    for n, r in enumerate(rows, start=1):
-        if r and not is_integer(r[0]):
-            raise ConfigError(f"{path}: row {n} has no attempt number ({r[0][:20]!r}); fix or remove it")
-        if r:
-            done.add(int(r[0]))
+    for n, r in enumerate((r for r in rows if r), start=1):
+        try:
+            done.add(integer(r[0], "attempt", 0))
+        except ConfigError as exc:
+            raise ConfigError(f"{path}: row {n}: {exc}; fix or remove it") from None
     return done
 
 

@@ -25,7 +25,7 @@ from pianohand.hand.fingers import FINGERS, parse_finger
 from pianohand.keyboard.layout import KeyDimensions
 from pianohand.keyboard.sensing import VelocitySensing
 from pianohand.press.calibration import choose, played_range, release_delays
-from pianohand.press.checksum import contents_digest, weights_digest
+from pianohand.press.checksum import contents_digest
 from pianohand.press.data import PressData
 from pianohand.press.duration import DurationMLP
 from pianohand.press.mdn import MDN, most_likely, nll
@@ -246,10 +246,9 @@ def train(
 
 
 def save(contents: dict, path: str | Path) -> None:
-    """Write a model file atomically, with the digests of its weights and of all its fields."""
-    full = {**contents, "weights_sha256": weights_digest(contents)}
+    """Write a model file atomically, with the digest of all its fields."""
     with atomic_open(path, "wb") as fh:
-        torch.save({**full, "contents_sha256": contents_digest(full)}, fh)
+        torch.save({**contents, "contents_sha256": contents_digest(contents)}, fh)
 
 
 class PressModel:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from pianohand.bounds import MAX_NOTES, MAX_SECONDS, length_text
 from pianohand.errors import ConfigError
-from pianohand.fileio import read_input
+from pianohand.fileio import read_text
 from pianohand.hand.fingers import parse_finger
 from pianohand.keyboard.notes import note_name, parse_note
 from pianohand.score.score import Note, Score
@@ -68,11 +68,9 @@ def _refuse_constant(name: str):
 
 
 def _parse(path: Path) -> list:
-    raw = read_input(path, "PressGoal file", FIX)
+    text = read_text(path, "PressGoal file", FIX)
     try:
-        data = json.loads(raw.decode("utf-8"), parse_constant=_refuse_constant)
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path} is not UTF-8 text: {FIX}") from None
+        data = json.loads(text, parse_constant=_refuse_constant)
     except json.JSONDecodeError as exc:
         raise ConfigError(f"{path} is not valid JSON ({exc}): {FIX}") from None
     except RecursionError:

@@ -22,6 +22,7 @@ from pianohand.bounds import MAX_NOTES, MAX_SECONDS, MAX_TICKS, length_text
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_input
 from pianohand.score.score import Note, Score
+from pianohand.values import integer
 
 FIX = "give a standard MIDI file (.mid)"
 
@@ -157,8 +158,8 @@ def load_midi(path: str | Path, track: "int | str | None" = None, channel: int |
     asking for the drums by number is deliberate); not both."""
     if track is not None and channel is not None:
         raise ConfigError("--track and --channel both choose the notes to play: give one of them")
-    if channel is not None and (isinstance(channel, bool) or not 0 <= channel <= 15):
-        raise ConfigError(f"MIDI channel must be 0..15, got {channel}")
+    if channel is not None:
+        integer(channel, "MIDI channel", 0, 15)
     midi = read_midi(path)
     path = midi.path
     if channel is not None:
