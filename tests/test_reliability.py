@@ -88,8 +88,9 @@ def test_a_performance_longer_than_the_limit_is_refused_before_sampling():
         ["reach", "--base", "C٣"],
     ],
 )
-def test_superscript_digits(args):
-    _one_line(args, "cannot read note")
+def test_superscript_digits(args, tmp_path):
+    out = ["--out", tmp_path / "o"] if args[0] == "play" else []
+    _one_line(args + out, "cannot read note")
 
 
 def test_superscript_track_is_a_name(tmp_path):
