@@ -3,23 +3,27 @@
 Per piece: note F1 at 50 ms against the score as written (a skipped note is a miss) and
 against the plan, the tempo factor (played length / written length; 1.0 is the written
 tempo), onset error (median / p95 over matched notes), velocity MAE, the notes skipped by
-reason, the places slowed down for the hand, planning time per note and the simulation's
-real-time factor; then the means. A file that cannot be played gets its one-line error.
+reason, the places slowed down for the hand, the practice (runs made, the one performed,
+velocity MAE by run), planning time per note over every run, the simulation's real-time
+factor and the wall time of the whole play; then the means. A file that cannot be played
+gets its one-line error.
 
 Usage: python scripts/play_repertoire.py [FOLDER ...] [--tempo score|max|BPM] [--uniform]
-(default: ../shared/repertoire/one-hand beside the project).
+[--practice RUNS] (default: ../shared/repertoire/one-hand beside the project; 3 runs).
 """
 
 from __future__ import annotations
 
 import argparse
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 
 from pianohand.errors import PianohandError
 from pianohand.performance import PlayOptions, play
+from pianohand.practice import RUNS
 
 DEFAULT = Path(__file__).resolve().parents[2] / "shared" / "repertoire" / "one-hand"
 COLUMNS = (
@@ -31,19 +35,23 @@ COLUMNS = (
     "velocity MAE",
     "skipped",
     "slowed",
+    "practice: runs, performed (velocity MAE by run)",
     "planning ms/note",
     "sim × real time",
+    "wall s",
 )
 
 
 def row(path: Path, options: PlayOptions) -> tuple[list[str], dict | None]:
     """The table row of one file, and its figures for the means (None: it failed)."""
     with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
         try:
             perf = play(path, tmp, options)
         except PianohandError as exc:
             return [path.stem, "", f"error: {exc}"] + [""] * (len(COLUMNS) - 3), None
-    r, plan = perf.report, perf.plan
+    wall = time.perf_counter() - t0
+    r, plan, practice = perf.report, perf.plan, perf.info["practice"]
     slowed = sum(1 for a in plan.adjustments if a.kind == "slowed")
     o = r.onset_error_ms
     figures = {
@@ -53,9 +61,11 @@ def row(path: Path, options: PlayOptions) -> tuple[list[str], dict | None]:
         "median": o["median"],
         "p95": o["p95"],
         "mae": r.velocity_mae,
-        "ms_per_note": 1e3 * r.planning_seconds / max(r.notes_planned, 1),
+        "ms_per_note": 1e3 * practice.planning_seconds / max(r.notes_planned, 1),
         "realtime": r.realtime_factor,
+        "wall": wall,
     }
+    maes = " → ".join(f"{run.velocity_mae:.1f}" for run in practice.runs)
     cells = [
         path.stem,
         str(r.notes_written),
@@ -65,8 +75,10 @@ def row(path: Path, options: PlayOptions) -> tuple[list[str], dict | None]:
         f"{r.velocity_mae:.2f}",
         ", ".join(f"{v} {k}" for k, v in r.skipped.items()) or "0",
         str(slowed),
+        f"{len(practice.runs)}, {practice.chosen + 1} ({maes})",
         f"{figures['ms_per_note']:.1f}",
         f"{r.realtime_factor:.1f}",
+        f"{wall:.1f}",
     ]
     return cells, figures
 
@@ -76,8 +88,9 @@ def main() -> None:
     ap.add_argument("folders", nargs="*", type=Path, default=[DEFAULT])
     ap.add_argument("--tempo", default="score")
     ap.add_argument("--uniform", action="store_true", help="the thesis' uniform scaling")
+    ap.add_argument("--practice", type=int, default=RUNS, help="runs of practice (1: play once)")
     args = ap.parse_args()
-    options = PlayOptions(tempo=args.tempo, uniform=args.uniform)
+    options = PlayOptions(tempo=args.tempo, uniform=args.uniform, practice=args.practice)
     files = sorted(f for folder in args.folders for f in folder.glob("*.mid"))
     if not files:
         raise SystemExit(f"no MIDI files in {', '.join(map(str, args.folders))}: pass a folder of .mid files")
@@ -93,7 +106,8 @@ def main() -> None:
         m = {k: float(np.mean([d[k] for d in done])) for k in done[0]}
         print(
             f"| mean of {len(done)} of {len(files)} | | {m['f1']:.3f} / {m['f1_plan']:.3f} | {m['tempo']:.2f} | "
-            f"{m['median']:.1f} / {m['p95']:.1f} | {m['mae']:.2f} | | | {m['ms_per_note']:.1f} | {m['realtime']:.1f} |"
+            f"{m['median']:.1f} / {m['p95']:.1f} | {m['mae']:.2f} | | | | {m['ms_per_note']:.1f} | {m['realtime']:.1f} | "
+            f"{m['wall']:.1f} |"
         )
 
 

@@ -374,7 +374,7 @@ def test_play_writes_a_whole_output_set_or_none(tmp_path_factory, notes, extra):
     raw = midi_bytes(notes)
     song.write_bytes(raw)
     args = [a.format(out=out) for pair in extra for a in pair]
-    r = runner.invoke(app, ["play", str(song), "--out", str(out), *args])
+    r = runner.invoke(app, ["play", "--practice", "1", str(song), "--out", str(out), *args])
     PLAYS.inputs += 1
     PLAYS.exits[r.exit_code] = PLAYS.exits.get(r.exit_code, 0) + 1
     assert r.exit_code in (0, 2) and "Traceback" not in r.output, r.output
@@ -410,7 +410,7 @@ def _limited() -> None:
 def test_hostile_files_in_bounded_memory(tmp_path, name, raw):
     song = tmp_path / f"{name}.mid"
     song.write_bytes(raw)
-    cmd = [sys.executable, "-m", "pianohand.cli", "play", str(song), "--out", str(tmp_path / "o")]
+    cmd = [sys.executable, "-m", "pianohand.cli", "play", "--practice", "1", str(song), "--out", str(tmp_path / "o")]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=120, preexec_fn=_limited)
     HOSTILE_RUNS.inputs += 1  # the largest child's peak RSS so far (ru_maxrss is in KB)
     HOSTILE_RUNS.worst = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
@@ -425,6 +425,6 @@ def test_a_long_piece_plays_in_bounded_memory(tmp_path):
     """Half an hour of one held note plays, within the address-space limit."""
     song = tmp_path / "long.mid"
     song.write_bytes(midi_bytes([(0, 3600 * 96, 60)]))
-    cmd = [sys.executable, "-m", "pianohand.cli", "play", str(song), "--out", str(tmp_path / "o")]
+    cmd = [sys.executable, "-m", "pianohand.cli", "play", "--practice", "1", str(song), "--out", str(tmp_path / "o")]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=1200, preexec_fn=_limited)
     assert r.returncode == 0 and (tmp_path / "o" / "played.mid").exists(), r.stderr

@@ -86,7 +86,7 @@ def test_the_planner_plays_unpressable_chords_by_hand(planner):
 
 def test_pianohand_play_plays_the_chord_study_whole(tmp_path):
     """The bundled chord study (its two sixths pressed by the hand): every note, F1 1.0."""
-    r = CliRunner().invoke(app, ["play", str(SONGS / "chord_study.mid"), "--out", str(tmp_path)])
+    r = CliRunner().invoke(app, ["play", "--practice", "1", str(SONGS / "chord_study.mid"), "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     assert "2 chords pressed by the hand" in r.output
     metrics = json.loads((tmp_path / "report.json").read_text())["metrics"]

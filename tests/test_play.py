@@ -56,9 +56,14 @@ def test_play_cli_writes_outputs_and_refuses_to_overwrite(tmp_path):
     assert r.exit_code == 0, r.output
     report = json.loads((out / "report.json").read_text())
     assert report["metrics"]["note_f1_50ms"]["f1"] == 1.0
+    practice = report["practice"]  # the default practice: up to 3 runs, the best performed
+    assert 1 <= practice["performed"] <= practice["runs"] == len(practice["by_run"]) <= 3
+    assert practice["by_run"][0]["corrected"] == 0 and practice["simulation_seconds"] > 0
+    best = practice["by_run"][practice["performed"] - 1]
+    assert best["velocity_mae"] == pytest.approx(report["metrics"]["velocity_mae"])
     assert (out / "played.mid").stat().st_size > 0 and (out / "a.wav").stat().st_size > 44
     assert song.read_bytes() == before
-    r = runner.invoke(app, ["play", str(song), "--out", str(out)])
+    r = runner.invoke(app, ["play", "--practice", "1", str(song), "--out", str(out)])
     assert r.exit_code == 2 and "--force" in r.output and "Traceback" not in r.output
 
 
@@ -74,16 +79,16 @@ def test_play_cli_slows_where_it_must_and_strict_names_the_place(tmp_path):
     pm.instruments.append(inst)
     pm.write(str(song))
     runner = CliRunner()
-    r = runner.invoke(app, ["play", str(song), "--out", str(tmp_path / "a")])
+    r = runner.invoke(app, ["play", "--practice", "1", str(song), "--out", str(tmp_path / "a")])
     assert r.exit_code == 0, r.output
     assert "3 chords played later than written" in " ".join(r.output.split())
     report = json.loads((tmp_path / "a" / "report.json").read_text())
     slowed = [a for a in report["metrics"]["adjustments"] if " ms late: " in a]
     assert len(slowed) == 3 and report["tempo_factor"] > 1.0 and report["uniform"] is False
-    r = runner.invoke(app, ["play", str(song), "--out", str(tmp_path / "b"), "--strict"])
+    r = runner.invoke(app, ["play", "--practice", "1", str(song), "--out", str(tmp_path / "b"), "--strict"])
     assert r.exit_code == 2 and "Traceback" not in r.output
     assert "too fast for the hand: G4 at 0.05 s played" in " ".join(r.output.split())
-    r = runner.invoke(app, ["play", str(song), "--out", str(tmp_path / "c"), "--uniform"])
+    r = runner.invoke(app, ["play", "--practice", "1", str(song), "--out", str(tmp_path / "c"), "--uniform"])
     assert r.exit_code == 0 and "slowed down uniformly" in " ".join(r.output.split())
 
 
@@ -101,7 +106,7 @@ def test_play_cli_slows_where_it_must_and_strict_names_the_place(tmp_path):
 def test_play_cli_bad_files_one_line(tmp_path, make, words):
     song = tmp_path / "bad.mid"
     make(song)
-    r = CliRunner().invoke(app, ["play", str(song), "--out", str(tmp_path / "o")])
+    r = CliRunner().invoke(app, ["play", "--practice", "1", str(song), "--out", str(tmp_path / "o")])
     assert r.exit_code == 2 and words in r.output and "Traceback" not in r.output
     assert len(r.output.strip().splitlines()) <= 2  # one message (rich may wrap it)
 

@@ -172,15 +172,27 @@ def test_release_delays_interpolate_the_measured_holds():
     assert PressParams("ff", 0.1, 0.2, 0.0, 0.3, 40, False, release_delay=0.09).release_delay_after(0.01) == 0.09
 
 
-def test_shipped_calibration_replays_in_simulation():
-    """A calibrated press, simulated afresh from its press pose, plays what the model says."""
+def test_a_black_key_is_pressed_more_slowly_for_the_same_velocity():
+    """Black keys are shorter and pressed from their own pose: the shipped calibration
+    measured them apart, and a press the white keys play at 40 plays louder on them."""
+    model = PressModel.default()
+    white, black = model.press_params("mf", 40), model.press_params("mf", 40, black=True)
+    assert black.time_from_start > white.time_from_start + 0.02
+    assert abs(black.expected_velocity - 40) <= 3 and abs(white.expected_velocity - 40) <= 3
+    assert model.velocity_range("lf", black=True)[1] > model.velocity_range("lf")[1]
+
+
+@pytest.mark.parametrize("black", [False, True])
+def test_shipped_calibration_replays_in_simulation(black):
+    """A calibrated press, simulated afresh from its press pose, plays what the model says,
+    on white keys and on black ones."""
     model = PressModel.default()
     head = model.contents["data_header"]
     presser = Presser(
         build_scene(keyboard="60-84"), CollectSettings(keyboard="60-84", **{k: float(head[k]) for k in HOVER_FIELDS})
     )
-    key = REFERENCE_KEYS[3][0] + 12  # an octave above the calibrated key: the press pose slides
-    p = model.press_params("mf", 40)
+    key = REFERENCE_KEYS[3][black] + 12  # an octave above the calibrated key: the press pose slides
+    p = model.press_params("mf", 40, black=black)
     played, release, held_at = presser.press_cycle(
         PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start),
         model.calibration["hold"],
@@ -195,3 +207,18 @@ def test_shipped_calibration_replays_in_simulation():
         PressAttempt(0, "mf", key, p.j2, p.j3, p.j4, p.time_from_start), short, model.calibration["lift"]
     )
     assert release == pytest.approx(p.release_delay_after(short), abs=2e-3)
+
+
+def test_calibrate_cli_measures_both_colours_and_writes_a_loadable_model(trained, tmp_path):
+    model_path, contents, _ = trained
+    out = tmp_path / "calibrated.pt"
+    r = runner.invoke(app, ["calibrate", str(model_path), "--out", str(out), "--step", "60"])
+    assert r.exit_code == 0, r.output
+    cal = PressModel.load(out).calibration
+    for code in ("ff", "th"):
+        white, black = cal["fingers"][code], cal["black"][code]
+        lo, hi = PressModel(contents).velocity_range(code, calibrated=False)
+        assert white["input"] == black["input"] == sorted({*range(lo, hi + 1, 60), hi})
+    assert "white" in r.output and "wrote" in r.output
+    r = runner.invoke(app, ["calibrate", str(tmp_path / "none.pt")])
+    assert r.exit_code == 2 and "none.pt does not exist" in r.output and "Traceback" not in r.output

@@ -2,7 +2,7 @@
 
 import pytest
 
-from pianohand.press.calibration import calibration_summary, choose, played_range, release_delays, usable
+from pianohand.press.calibration import calibration_summary, choose, played_range, release_delays, table, usable
 
 
 def test_calibration_picks_the_usable_press_that_played_closest(calibration):
@@ -36,3 +36,20 @@ def test_presses_that_do_not_stay_down_when_held_briefly_are_not_chosen():
     assert choose(cal, "ff", 30) == 2 and choose(cal, "ff", 20) == 0
     assert played_range(cal, "ff") == (18, 31)
     assert release_delays(cal, "ff", 2) == ((0.03, 0.12), (0.15, 0.11), (0.6, 0.1))
+
+
+def test_black_keys_use_their_own_calibration_where_it_plays_above_the_floor(calibration):
+    nan = float("nan")
+    black = {
+        "ff": {"input": [10, 20], "played": [40, 60], "delay": [0.2, 0.15], "release": [0.1, 0.1]},
+        # Every press at the sensor's floor, or silent: the white rows serve.
+        "th": {"input": [10, 20], "played": [1, 0], "delay": [0.4, nan], "release": [0.1, nan]},
+    }
+    cal = {**calibration, "black": black}
+    cal["fingers"]["th"] = calibration["fingers"]["ff"]
+    assert table(cal, "ff", black=True) is black["ff"] and table(cal, "ff") is cal["fingers"]["ff"]
+    assert table(cal, "th", black=True) is cal["fingers"]["th"]
+    assert played_range(cal, "ff", black=True) == (40, 60) and played_range(cal, "ff") == (18, 33)
+    assert choose(cal, "ff", 55, black=True) == 1 and choose(cal, "ff", 55) == 2
+    assert table(calibration, "ff", black=True) is calibration["fingers"]["ff"]  # no black rows at all
+    assert calibration_summary(cal, black=True)["ff"]["high"] == 60

@@ -52,14 +52,14 @@ def _file(tmp_path, name, content):
 )
 def test_long_inputs_are_refused(tmp_path, name, content, words):
     path = _file(tmp_path, name, content)
-    line = _one_line(["play", path, "--out", tmp_path / "o"], words)
+    line = _one_line(["play", "--practice", "1", path, "--out", tmp_path / "o"], words)
     assert "(2 h)" in line or "at most 2 h" in line
     assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.parametrize("tempo", ["1e-6", "1e-300", "100000", "nan", "inf", "-5"])
 def test_tempo_outside_its_range(tmp_path, tempo):
-    _one_line(["play", "--tempo", tempo, "--out", tmp_path / "o"], "--tempo must be")
+    _one_line(["play", "--practice", "1", "--tempo", tempo, "--out", tmp_path / "o"], "--tempo must be")
 
 
 def test_collect_time_range_bounded(tmp_path):
@@ -80,7 +80,7 @@ def test_a_performance_longer_than_the_limit_is_refused_before_sampling():
 @pytest.mark.parametrize(
     "args",
     [
-        ["play", "--keyboard", "²-C8"],
+        ["play", "--practice", "1", "--keyboard", "²-C8"],
         ["info", "--keyboard", "²-C8"],
         ["localize", "--keys", "²,C4"],
         ["collect", "x.csv", "--keys", "²"],
@@ -94,7 +94,7 @@ def test_superscript_digits(args, tmp_path):
 
 
 def test_superscript_track_is_a_name(tmp_path):
-    _one_line(["play", "--track", "²", "--out", tmp_path / "o"], "no track named '²'")
+    _one_line(["play", "--practice", "1", "--track", "²", "--out", tmp_path / "o"], "no track named '²'")
 
 
 # 3. --channel on a type-2 file: each track its own piece.
@@ -126,7 +126,7 @@ def test_channel_of_a_type_2_file(tmp_path):
 def test_bad_press_goals(tmp_path, text, words):
     path = _file(tmp_path, "g.json", text)
     before = path.read_bytes()
-    _one_line(["play", path, "--out", tmp_path / "o"], words, str(path))
+    _one_line(["play", "--practice", "1", path, "--out", tmp_path / "o"], words, str(path))
     assert path.read_bytes() == before
 
 
@@ -163,12 +163,18 @@ def test_damaged_calibration_fails_the_checksum(tmp_path):
     contents = torch.load(default_model_path("builtin"), weights_only=True)
     contents["calibration"] = {"hold": 0.15}
     torch.save(contents, tmp_path / "m.pt")
-    _one_line(["play", "--model", tmp_path / "m.pt", "--out", tmp_path / "o"], "do not match their checksum")
+    _one_line(
+        ["play", "--practice", "1", "--model", tmp_path / "m.pt", "--out", tmp_path / "o"],
+        "do not match their checksum",
+    )
 
 
 def test_text_file_as_model(tmp_path):
     path = _file(tmp_path, "m.pt", "hello\n")
-    _one_line(["play", "--model", path, "--out", tmp_path / "o"], "is not a press model (not a PyTorch model file)")
+    _one_line(
+        ["play", "--practice", "1", "--model", path, "--out", tmp_path / "o"],
+        "is not a press model (not a PyTorch model file)",
+    )
 
 
 def test_the_shipped_model_passes_its_checksum():
@@ -190,7 +196,7 @@ def test_outputs_that_cannot_be_written_together(tmp_path, extra, words):
     song = _file(tmp_path, "s.mid", midi_bytes([(0, 96, 60)]))
     out = tmp_path / "o"
     args = [a.format(out=out, song=song) for a in extra]
-    _one_line(["play", song, "--out", out, "--force", *args], words)
+    _one_line(["play", "--practice", "1", song, "--out", out, "--force", *args], words)
     assert not out.exists() and song.read_bytes() == midi_bytes([(0, 96, 60)])
 
 
@@ -200,7 +206,7 @@ def test_an_interrupted_play_writes_nothing(tmp_path, monkeypatch):
 
     monkeypatch.setattr("pianohand.performance.write_report", interrupt)
     out = tmp_path / "o"
-    line = _one_line(["play", "--out", out], "interrupted: nothing was written")
+    line = _one_line(["play", "--practice", "1", "--out", out], "interrupted: nothing was written")
     assert "outputs appear only when it finishes" in line
     assert not out.exists()
 
@@ -209,35 +215,42 @@ def test_an_interrupted_play_writes_nothing(tmp_path, monkeypatch):
 @pytest.mark.parametrize("pitches", [(36, 38, 40), (100, 102, 104)])
 def test_automatic_keyboard_covers_low_and_high_pieces(tmp_path, pitches):
     song = _file(tmp_path, "s.mid", midi_bytes([(96 * k, 96, p) for k, p in enumerate(pitches)]))
-    r = runner.invoke(app, ["play", str(song), "--out", str(tmp_path / "o")])
+    r = runner.invoke(app, ["play", "--practice", "1", str(song), "--out", str(tmp_path / "o")])
     assert r.exit_code == 0, r.output
     report = json.loads((tmp_path / "o" / "report.json").read_text())
     assert report["metrics"]["note_f1_50ms"]["f1"] == 1.0
 
 
 def test_explicit_keyboard_without_the_pose_keys(tmp_path):
-    _one_line(["play", "--keyboard", "C4-C4", "--out", tmp_path / "o"], "leaves out keys", "C4-A4")
+    _one_line(["play", "--practice", "1", "--keyboard", "C4-C4", "--out", tmp_path / "o"], "leaves out keys", "C4-A4")
 
 
 # 11. --track with --channel, and track messages on drum-only files.
 def test_track_and_channel_together(tmp_path):
     song = _file(tmp_path, "s.mid", midi_bytes([(0, 96, 60)], tracks=3))
-    _one_line(["play", song, "--track", "1", "--channel", "0", "--out", tmp_path / "o"], "give one of them")
+    _one_line(
+        ["play", "--practice", "1", song, "--track", "1", "--channel", "0", "--out", tmp_path / "o"], "give one of them"
+    )
 
 
 def test_track_of_a_drums_only_file(tmp_path):
     song = _file(tmp_path, "d.mid", midi_bytes([(0, 96, 36)], channel=9))
-    _one_line(["play", song, "--track", "0", "--out", tmp_path / "o"], "only drum tracks", "--channel 9")
+    _one_line(
+        ["play", "--practice", "1", song, "--track", "0", "--out", tmp_path / "o"], "only drum tracks", "--channel 9"
+    )
 
 
 # Misleading messages.
 def test_paths_that_are_not_files(tmp_path):
     (tmp_path / "loop").symlink_to(tmp_path / "loop")
     os.mkfifo(tmp_path / "fifo")
-    _one_line(["play", tmp_path, "--out", tmp_path / "o"], "is a folder, not a MIDI file")
-    _one_line(["play", tmp_path / "loop", "--out", tmp_path / "o"], "symbolic link loop")
-    _one_line(["play", tmp_path / "fifo", "--out", tmp_path / "o"], "not a regular file")
-    _one_line(["play", "--fingering", tmp_path / "none.txt", "--out", tmp_path / "o"], "none.txt does not exist")
+    _one_line(["play", "--practice", "1", tmp_path, "--out", tmp_path / "o"], "is a folder, not a MIDI file")
+    _one_line(["play", "--practice", "1", tmp_path / "loop", "--out", tmp_path / "o"], "symbolic link loop")
+    _one_line(["play", "--practice", "1", tmp_path / "fifo", "--out", tmp_path / "o"], "not a regular file")
+    _one_line(
+        ["play", "--practice", "1", "--fingering", tmp_path / "none.txt", "--out", tmp_path / "o"],
+        "none.txt does not exist",
+    )
 
 
 def test_an_unreadable_input_is_not_called_an_output(tmp_path, monkeypatch):
@@ -246,7 +259,9 @@ def test_an_unreadable_input_is_not_called_an_output(tmp_path, monkeypatch):
 
     song = _file(tmp_path, "s.mid", midi_bytes([(0, 96, 60)]))
     monkeypatch.setattr("pianohand.fileio.open", refuse, raising=False)
-    line = _one_line(["play", song, "--out", tmp_path / "o"], "cannot read", "Permission denied", "MIDI file")
+    line = _one_line(
+        ["play", "--practice", "1", song, "--out", tmp_path / "o"], "cannot read", "Permission denied", "MIDI file"
+    )
     assert "--out" not in line and not (tmp_path / "o").exists()
 
 
@@ -259,13 +274,13 @@ def test_an_unreadable_input_is_not_called_an_output(tmp_path, monkeypatch):
     ],
 )
 def test_midi_problems_named(tmp_path, content, words):
-    _one_line(["play", _file(tmp_path, "s.mid", content), "--out", tmp_path / "o"], words)
+    _one_line(["play", "--practice", "1", _file(tmp_path, "s.mid", content), "--out", tmp_path / "o"], words)
 
 
 def test_refingered_chord_is_reported(tmp_path):
     song = _file(tmp_path, "c.mid", midi_bytes([(0, 96, 60), (0, 96, 64)]))
     _file(tmp_path, "c.txt", "0 0.0 0.5 C4 64 64 0 2\n1 0.0 0.5 E4 64 64 0 2\n")
-    r = runner.invoke(app, ["play", str(song), "--out", str(tmp_path / "o")])
+    r = runner.invoke(app, ["play", "--practice", "1", str(song), "--out", str(tmp_path / "o")])
     assert r.exit_code == 0, r.output
     assert "fingers 2, 2 cannot play it (a finger given twice)" in " ".join(r.output.split())
 
@@ -289,5 +304,5 @@ def test_a_long_held_note_costs_no_more_samples():
 def test_view_without_a_display_is_refused_before_any_work(tmp_path, monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    _one_line(["play", "--view", "--out", tmp_path / "o"], "--view needs a display", "--video")
+    _one_line(["play", "--practice", "1", "--view", "--out", tmp_path / "o"], "--view needs a display", "--video")
     assert not (tmp_path / "o").exists()

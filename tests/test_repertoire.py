@@ -56,7 +56,7 @@ EDGE_CASES = {
 @pytest.mark.parametrize("case", list(EDGE_CASES))
 def test_edge_cases_play_every_note(tmp_path, case):
     events, written = EDGE_CASES[case]
-    perf = play(_write(tmp_path / "case.mid", events), tmp_path / "out", PlayOptions())
+    perf = play(_write(tmp_path / "case.mid", events), tmp_path / "out", PlayOptions(practice=1))
     r = perf.report
     assert r.notes_written == written and r.notes_played == written
     assert r.note_f1_50ms.f1 == 1.0
@@ -66,7 +66,7 @@ def test_edge_cases_play_every_note(tmp_path, case):
 def test_notes_shorter_than_a_key_repeats_are_one_strike_each_chord(tmp_path):
     # Eight E4s 12.5 ms apart: within one chord's 30 ms they are one note written twice.
     events = [(i * 12, _on(64)) for i in range(8)] + [(i * 12 + 6, _off(64)) for i in range(8)]
-    perf = play(_write(tmp_path / "case.mid", events), tmp_path / "out", PlayOptions())
+    perf = play(_write(tmp_path / "case.mid", events), tmp_path / "out", PlayOptions(practice=1))
     r = perf.report
     assert r.skipped == {"duplicate": 5} and r.notes_written == r.notes_played == 3
     assert r.note_f1_50ms.f1 == 1.0
@@ -78,7 +78,7 @@ def test_every_piece_of_the_repertoire_plays_or_says_why(tmp_path):
     played = {}
     for i, piece in enumerate(PIECES):
         try:
-            perf = play(piece, tmp_path / str(i), PlayOptions(rehearse=False))
+            perf = play(piece, tmp_path / str(i), PlayOptions(rehearse=False, practice=1))
         except PianohandError as exc:  # a clear one-line error is allowed; a traceback is not
             assert "\n" not in str(exc) and str(exc)
             continue

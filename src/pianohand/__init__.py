@@ -15,6 +15,7 @@ LAZY = {
     **dict.fromkeys(("evaluate", "Report"), "pianohand.evaluation"),
     **dict.fromkeys(("PressModel",), "pianohand.press.model"),
     **dict.fromkeys(("play", "PlayOptions"), "pianohand.performance"),
+    **dict.fromkeys(("practise", "Practice"), "pianohand.practice"),
     **dict.fromkeys(("load_score", "Score", "Note", "assign_fingers"), "pianohand.score"),
 }
 
@@ -37,6 +38,7 @@ __all__ = [
     "Plan",
     "Planner",
     "PlayOptions",
+    "Practice",
     "PressModel",
     "Recording",
     "Report",
@@ -53,5 +55,6 @@ __all__ = [
     "load_score",
     "plan_performance",
     "play",
+    "practise",
     "simulate",
 ]

@@ -31,12 +31,14 @@ from pianohand.live import list_ports
 from pianohand.outputs import Outputs
 from pianohand.performance import DEFAULT_SONG, PlayOptions
 from pianohand.performance import play as run_play
-from pianohand.press.calibrate import calibrate_contents
+from pianohand.practice import MAX_RUNS as MAX_PRACTICE_RUNS
+from pianohand.practice import RUNS as PRACTICE_RUNS
+from pianohand.press.calibrate import INPUT_STEP, CalibrationSettings, calibrate_contents
 from pianohand.press.calibration import calibration_summary
 from pianohand.press.collect import CollectSettings, existing_attempts
 from pianohand.press.collect import collect as run_collect
 from pianohand.press.data import load_press_data
-from pianohand.press.model import TrainSettings, save, train
+from pianohand.press.model import PressModel, TrainSettings, save, train
 from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
 from pianohand.scene import build_scene
 from pianohand.version import __version__
@@ -288,6 +290,14 @@ def play(
         "another fingering if it does not sound cleanly (default: when a piece "
         "has at most 32 such chords).",
     ),
+    practice: int = typer.Option(
+        PRACTICE_RUNS,
+        "--practice",
+        min=1,
+        max=MAX_PRACTICE_RUNS,
+        help="Runs of practice in simulation: each presses every note louder or softer, earlier or later, by what "
+        "the run before played; the best run is the performance (1: play once, uncorrected).",
+    ),
     track: Optional[str] = typer.Option(None, help="Play one track: its index or name (default: all but drums)."),
     channel: Optional[int] = typer.Option(None, min=0, max=15, help="Play one MIDI channel."),
     transpose: int = typer.Option(0, min=-127, max=127, help="Semitones to shift every note."),
@@ -316,6 +326,7 @@ def play(
             strict=strict,
             uniform=uniform,
             rehearse=rehearse,
+            practice=practice,
             track=values.track(track),
             channel=channel,
             transpose=transpose,
@@ -371,6 +382,16 @@ def play(
             f"{r.planning_seconds:.2f} s / {r.simulation_seconds:.2f} s ({r.realtime_factor:.1f}x real time)",
         ),
     ]
+    practice = perf.info.get("practice")
+    if practice is not None and len(practice.runs) > 1:
+        maes = " → ".join(f"{run.velocity_mae:.1f}" for run in practice.runs)
+        rows.append(
+            (
+                "practice: runs, the one performed",
+                f"{len(practice.runs)}, run {practice.chosen + 1} (velocity MAE {maes}; "
+                f"{practice.planning_seconds:.1f} s planning, {practice.simulation_seconds:.1f} s simulation in all)",
+            )
+        )
     for k, v in rows:
         t.add_row(k, v)
     console.print(t)
@@ -523,13 +544,44 @@ def train_mdn(
         "velocity 1 (the sensor's floor, where keys creep through the switches), and all of them"
     )
     if "calibration" in contents:
-        cal = Table(title="calibration: most likely presses simulated")
-        for col in ("finger", "velocities played", "mean |played - asked| over them"):
-            cal.add_column(col, justify="right")
-        for code, r in calibration_summary(contents["calibration"]).items():
-            cal.add_row(code, f"{r['low']}-{r['high']}", f"{r['mae']:.2f}")
-        console.print(cal)
+        _print_calibration(contents["calibration"])
     console.print(f"wrote {out}")
+
+
+@app.command("calibrate")
+def calibrate_model(
+    model: str = typer.Argument(..., help="Press model file (from `pianohand train-mdn`)."),
+    out: Optional[str] = typer.Option(None, "--out", help="Model file to write (default: MODEL, replaced whole)."),
+    step: int = typer.Option(INPUT_STEP, min=1, max=127, help="MIDI velocity between the MDN inputs calibrated."),
+) -> None:
+    """Calibrate a press model again in simulation: what its most likely presses play over
+    each finger's white and black reference keys (the networks are kept)."""
+    try:
+        t0 = time.perf_counter()
+        contents = PressModel.load(model).contents
+        with _progress() as bar:
+            task = bar.add_task("calibrating", total=None)
+            settings = CalibrationSettings(step=step)
+            contents = calibrate_contents(contents, settings, progress=lambda: bar.advance(task))
+        save(contents, out or model)
+    except PianohandError as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(PianohandError(f"cannot write {out or model}: {exc.strerror}"))
+    _print_calibration(contents["calibration"])
+    console.print(f"wrote {out or model} (calibrated in {time.perf_counter() - t0:.0f} s)")
+
+
+def _print_calibration(calibration: dict) -> None:
+    cal = Table(title="calibration: most likely presses simulated")
+    for col in ("finger", "keys", "velocities played", "mean |played - asked| over them"):
+        cal.add_column(col, justify="right")
+    for black in (False, True):
+        if black and "black" not in calibration:
+            continue
+        for code, r in calibration_summary(calibration, black).items():
+            cal.add_row(code, "black" if black else "white", f"{r['low']}-{r['high']}", f"{r['mae']:.2f}")
+    console.print(cal)
 
 
 def run() -> None:  # pragma: no cover - entry point helper

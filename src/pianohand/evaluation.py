@@ -155,21 +155,29 @@ def _stats_ms(values) -> dict:
     return {"median": float(np.median(a)), "p95": float(np.percentile(a, 95)), "max": float(a.max()), "n": int(a.size)}
 
 
+def matched(reference, played, onset_tolerance: float = 0.05) -> list[tuple[int, int]]:
+    """Pairs (index into ``reference``, index into ``played``), by reference index, of the
+    notes (onset, offset, pitch, velocity) matched by pitch and onset within ``onset_tolerance`` s."""
+    ref_i, ref_p = _intervals(reference)
+    est_i, est_p = _intervals(played)
+    if not (len(ref_i) and len(est_i)):
+        return []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        pairs = mir_eval.transcription.match_notes(
+            ref_i, ref_p, est_i, est_p, onset_tolerance=onset_tolerance, offset_ratio=None
+        )
+    return [(int(ri), int(ei)) for ri, ei in sorted(pairs)]
+
+
 def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) -> Report:
     """Compare what the keyboard emitted with what the plan expected."""
     reference = plan.expected()
     played = recording.notes_played()
-    ref_i, ref_p = _intervals(reference)
-    est_i, est_p = _intervals(played)
-    matches = []
-    if len(ref_i) and len(est_i):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            pairs = mir_eval.transcription.match_notes(
-                ref_i, ref_p, est_i, est_p, onset_tolerance=onset_tolerance, offset_ratio=None
-            )
-        for ri, ei in sorted(pairs):
-            matches.append((int(ri), int(ei), played[ei][0] - reference[ri][0], played[ei][3] - reference[ri][3]))
+    matches = [
+        (ri, ei, played[ei][0] - reference[ri][0], played[ei][3] - reference[ri][3])
+        for ri, ei in matched(reference, played, onset_tolerance)
+    ]
     onset_err = [m[2] for m in matches]
     offset_err = [played[ei][1] - reference[ri][1] for ri, ei, _, _ in matches]
     vel_err = [abs(m[3]) for m in matches]

@@ -11,7 +11,7 @@ import json
 import math
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import matplotlib
@@ -28,12 +28,13 @@ from pianohand.keyboard.notes import is_black, note_name
 from pianohand.live import play_live
 from pianohand.outputs import Outputs
 from pianohand.plan import Plan, Planner
+from pianohand.practice import RUNS, Practice, practise
 from pianohand.press.model import PressModel
 from pianohand.render import render_audio, render_video
 from pianohand.scene import Scene, build_scene
 from pianohand.score.load import load_score
 from pianohand.score.score import Score, fit_to_range
-from pianohand.sim import Recording, simulate
+from pianohand.sim import Recording
 from pianohand.version import __version__
 
 DEFAULT_SONG = Path(__file__).resolve().parents[2] / "assets" / "songs" / "alle_meine_entchen.mid"
@@ -47,6 +48,7 @@ class PlayOptions:
     strict: bool = False
     uniform: bool = False  # slow the whole piece by one factor (the thesis' scaling), not only where needed
     rehearse: bool | None = None  # rehearse chords off their press poses (pianohand.rehearse); None: if few
+    practice: int = RUNS  # runs of practice in simulation, the best performed (pianohand.practice); 1: none
     track: "int | str | None" = None
     channel: int | None = None
     transpose: int = 0
@@ -133,16 +135,22 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tu
     keyboard = keyboard_for(score) if options.keyboard == "auto" else options.keyboard
     scene = build_scene(keyboard=keyboard, hand=options.hand)
     model = PressModel.load(options.model, hand=options.hand) if options.model else PressModel.default(options.hand)
-    plan = Planner(scene, model, rehearse=options.rehearse).plan(
-        score, tempo=options.tempo, strict=options.strict, uniform=options.uniform
+    planner = Planner(scene, model, rehearse=options.rehearse)
+    frames = options.video_fps if options.video else (60.0 if options.view else None)
+    practice = practise(
+        planner,
+        score,
+        runs=options.practice,
+        frame_rate=None if options.port else frames,
+        tempo=options.tempo,
+        strict=options.strict,
+        uniform=options.uniform,
     )
+    plan, recording = practice.plan, practice.recording
     if options.port:
         recording = play_live(plan, scene, options.port)
-    else:
-        frames = options.video_fps if options.video else (60.0 if options.view else None)
-        recording = simulate(plan, scene, frame_rate=frames)
     report = evaluate(plan, recording)
-    perf = Performance(score, plan, recording, report)
+    perf = Performance(score, plan, recording, report, info={"practice": practice})
     recording.save_midi(outputs.path("midi"))
     write_report(perf, outputs.path("report"), song, options, keyboard)
     if options.plot:
@@ -208,6 +216,7 @@ def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions
         "uniform": options.uniform,
         "tempo_factor": plan.tempo_factor,
         "metrics": perf.report.to_dict(),
+        "practice": _practice(perf.info.get("practice")),
         "planned": [
             {
                 "onset": n.onset,
@@ -228,6 +237,19 @@ def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions
     with atomic_open(path, "w") as fh:
         json.dump(_clean(data), fh, indent=1)
         fh.write("\n")
+
+
+def _practice(practice: Practice | None) -> dict | None:
+    """The practice's runs for the report: which was performed, and what each played."""
+    if practice is None:
+        return None
+    return {
+        "runs": len(practice.runs),
+        "performed": practice.chosen + 1,
+        "planning_seconds": practice.planning_seconds,
+        "simulation_seconds": practice.simulation_seconds,
+        "by_run": [asdict(r) for r in practice.runs],
+    }
 
 
 def plot_roll(plan: Plan, recording: Recording, path: str | Path) -> None:

@@ -9,6 +9,7 @@ import numpy as np
 
 from pianohand.errors import ConfigError
 from pianohand.plan.chords import chords_of, hand_positions, single_positions
+from pianohand.plan.corrections import NONE, Corrections
 from pianohand.plan.durations import DEFAULT_RELEASE_DELAY
 from pianohand.plan.moves import Mover
 from pianohand.plan.placement import Placer
@@ -31,18 +32,22 @@ class Builder:
         self._hand = np.ones(len(mover.joints.names), bool)  # the joints that are no finger's
         self._hand[[i for idx in fingers.values() for i in idx]] = False
 
-    def build(self, score: Score, by_position: bool, given: frozenset, rehearse: bool) -> Build:
+    def build(
+        self, score: Score, by_position: bool, given: frozenset, rehearse: bool, corrections: Corrections = NONE
+    ) -> Build:
         """Every chord of the fingered ``score`` in its own pose, or — ``by_position`` — one
-        pose per hand position; ``given``: the notes whose finger the score gives."""
+        pose per hand position; ``given``: the notes whose finger the score gives; each
+        press with its note's practice ``corrections``."""
         chords = chords_of(score)
         runs = hand_positions(chords) if by_position else single_positions(chords)
-        placed = self.placer.place(chords, runs, given, rehearse, score.skipped)
+        placed = self.placer.place(chords, runs, given, rehearse, score.skipped, corrections)
         if not placed.chords:
             skipped = placed.skipped
             raise ConfigError(f"{score.name}: no note can be played ({skipped[0].reason if skipped else 'no notes'})")
         kept = self.moves(placed.chords)
         params = placed.params
         delays = np.array([self.model.expected_delay(p) for p in params])
+        delays += [corrections.delay_of(n) for n in placed.notes]
         release_delays = np.array(
             [p.release_delay if math.isfinite(p.release_delay) else DEFAULT_RELEASE_DELAY for p in params]
         )

@@ -20,7 +20,7 @@ import numpy as np
 
 from pianohand.ik import HandIK
 from pianohand.ik.poses import PressPoses
-from pianohand.keyboard.notes import note_name
+from pianohand.keyboard.notes import is_black, note_name
 from pianohand.motion.limits import JointLimits
 from pianohand.plan.chords import refingerings
 from pianohand.plan.joints import JointMap
@@ -178,7 +178,7 @@ class HandPresser:
         at the lift."""
         kb = self.scene.keyboard
         want = float(np.mean([n.velocity for n in notes]))
-        params = [self.model.press_params(n.finger, n.velocity) for n in notes]
+        params = [self.model.press_params(n.finger, n.velocity, black=is_black(n.pitch)) for n in notes]
         white = next((n for n in notes if not kb.key(n.pitch).black), notes[0])
         key = kb.key(white.pitch)
         # The key speed the velocity asks for, where the fingertip meets its key.

@@ -13,8 +13,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from pianohand.keyboard.notes import note_name
+from pianohand.keyboard.notes import is_black, note_name
 from pianohand.plan.chords import HandPosition
+from pianohand.plan.corrections import NONE, Corrections
 from pianohand.plan.poses import PoseChoice, PoseChooser
 from pianohand.plan.repair import Repair, Repairs
 from pianohand.plan.types import Adjustment, Chord
@@ -53,16 +54,34 @@ class Placer:
         self.model = model
 
     def place(
-        self, chords: list[Chord], runs: list[HandPosition], given: frozenset, rehearse: bool, skipped: tuple[Skip, ...]
+        self,
+        chords: list[Chord],
+        runs: list[HandPosition],
+        given: frozenset,
+        rehearse: bool,
+        skipped: tuple[Skip, ...],
+        corrections: Corrections = NONE,
     ) -> Placement:
         """Every chord placed in ``runs`` of hand positions; ``given``: (onset, pitch) of the
-        notes whose finger the score gives (never refingered)."""
+        notes whose finger the score gives (never refingered); each finger's press asks for
+        its note's velocity plus its practice correction."""
         out = Placement(skipped=list(skipped))
         run_pose: dict[int, np.ndarray | None] = {}
         for run in runs:
             for j in range(run.first, run.end):
-                self._place(j, chords[j], run, run_pose, given, rehearse, out)
+                self._place(j, chords[j], run, run_pose, given, rehearse, corrections, out)
         return out
+
+    def params(self, note: Note, corrections: Corrections = NONE) -> PressParams:
+        """The press for ``note``: the model's for its velocity plus its correction, on its
+        key's colour; ``clamped`` when the written velocity lies outside the finger's range."""
+        black = is_black(note.pitch)
+        dv = corrections.velocity_of(note)
+        p = self.model.press_params(note.finger, note.velocity + dv, black=black)
+        if not dv:
+            return p
+        lo, hi = self.model.velocity_range(note.finger, black=black)
+        return replace(p, clamped=not lo <= note.velocity <= hi)
 
     def _place(
         self,
@@ -72,6 +91,7 @@ class Placer:
         run_pose: dict[int, np.ndarray | None],
         given: frozenset,
         rehearse: bool,
+        corrections: Corrections,
         out: Placement,
     ) -> None:
         # Notes still sounding at this onset whose finger this chord does not use stay down (legato).
@@ -99,7 +119,7 @@ class Placer:
         out.untrained += untrained
         out.adjustments += repair.adjustments
         if repair.params is None:
-            params = [self.model.press_params(n.finger, n.velocity) for n in repair.notes]
+            params = [self.params(n, corrections) for n in repair.notes]
             repair = replace(repair, params=tuple(params))
             if rehearse and untrained:
                 # The chord's own pose (not a hand position's) and nothing held: the hand

@@ -31,6 +31,7 @@ from pianohand.ik import HandIK, HoverSpec
 from pianohand.ik.poses import PressPoses
 from pianohand.keyboard.notes import note_name
 from pianohand.plan.build import Builder
+from pianohand.plan.corrections import NONE, Corrections
 from pianohand.plan.durations import CONTROL_RATE
 from pianohand.plan.hand_press import HandPresser
 from pianohand.plan.joints import ActuatorMap, JointMap
@@ -103,9 +104,11 @@ class Planner:
         strict: bool = False,
         scaling: bool = True,
         uniform: bool = False,
+        corrections: Corrections = NONE,
     ) -> Plan:
         """The plan for ``score`` (see the module doc for ``tempo``, ``strict``, ``scaling``
-        and ``uniform``).
+        and ``uniform``), each note's press with its practice ``corrections``
+        (:mod:`pianohand.practice`).
 
         Every note is first planned from its finger's own press pose — the pose its press
         model was learned and calibrated from, so velocities and note times are the
@@ -124,9 +127,9 @@ class Planner:
         score = assign_fingers(score, self.spans)
         want = None if mode == "max" else (1.0 if mode == "score" else score.tempo / bpm)
         rehearsed = bool(self.rehearse)
-        built = self._fastest(score, want, given, rehearsed, uniform)
+        built = self._fastest(score, want, given, rehearsed, uniform, corrections)
         if self.rehearse is None and 0 < built.untrained <= AUTO_REHEARSE:
-            built, rehearsed = self._fastest(score, want, given, True, uniform), True
+            built, rehearsed = self._fastest(score, want, given, True, uniform, corrections), True
         timeline, slowed = self._timeline(built, score, want, strict, scaling, uniform)
         kept = built.chords
         planned = schedule(built, timeline, self.lift_time)
@@ -179,12 +182,20 @@ class Planner:
             )
         return Timeline(onsets, pacing.times, want), slowed
 
-    def _fastest(self, score: Score, want: float | None, given: frozenset, rehearse: bool, uniform: bool) -> Build:
+    def _fastest(
+        self,
+        score: Score,
+        want: float | None,
+        given: frozenset,
+        rehearse: bool,
+        uniform: bool,
+        corrections: Corrections,
+    ) -> Build:
         """The build of every note from its own press pose, or — when that is slower than
         ``want`` — in hand positions if those play the piece in less time."""
-        built = self.builder.build(score, False, given, rehearse)
+        built = self.builder.build(score, False, given, rehearse, corrections)
         if want is None or built.fastest > want * (1 + 1e-9):
-            fast = self.builder.build(score, True, given, rehearse)
+            fast = self.builder.build(score, True, given, rehearse, corrections)
             if self._length(fast, want, uniform) < self._length(built, want, uniform):
                 built = fast
         return built

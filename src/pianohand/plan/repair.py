@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from pianohand.keyboard.notes import note_name
+from pianohand.keyboard.notes import is_black, note_name
 from pianohand.plan.chords import refingerings
 from pianohand.plan.hand_press import HandPresser
 from pianohand.plan.joints import actuators_of
@@ -112,7 +112,7 @@ class Repairs:
                 choice = self.chooser.choose({n.finger: n.pitch for n in alt}, angled, previous, {})
                 if not choice.found:
                     continue
-                alt_params = tuple(self.model.press_params(n.finger, n.velocity) for n in alt)
+                alt_params = tuple(self.model.press_params(n.finger, n.velocity, black=is_black(n.pitch)) for n in alt)
                 alt_r = self.rehearser.chord(choice.pose, alt, alt_params, ignore)
                 if alt_r.clean:
                     done.append(

@@ -1,7 +1,7 @@
 """Calibrating a press model in simulation: what its most-likely presses really play.
 
-For each finger and a grid of MDN input velocities, the most likely press is simulated
-from the finger's press pose as the planner plays it — press to the note-on, a gentle
+For each finger, key colour and a grid of MDN input velocities, the most likely press is
+simulated from the finger's press pose for that colour as the planner plays it — press to the note-on, a gentle
 hold, lift back — and the played velocity, the delay to the note-on, the delay from the
 lift to the note-off and the hold reference are recorded. The release is measured after
 short holds too: a key may linger under a finger lifting soon after a fast press, so a
@@ -46,39 +46,54 @@ def calibrate(
     """Per finger: the MDN inputs tried, and for each the velocity played, the delay to
     the note-on, the delay from the lift to the note-off (NaN: no note or not held) and
     the hold reference of the press actuators, measured over the finger's white reference
-    key; and the release after each of ``settings.short_holds`` (NaN: the key did not stay
-    down). Returned as plain lists for the model file."""
+    key (``fingers``) and over its black one (``black``); and the release after each of
+    ``settings.short_holds`` (NaN: the key did not stay down). Returned as plain lists for
+    the model file."""
     out = {
         "hold": settings.hold,
         "lift": settings.lift_time,
         "short_holds": [float(h) for h in settings.short_holds],
         "fingers": {},
+        "black": {},
     }
     for code in fingers or model.fingers:
         f = parse_finger(code)
-        lo, hi = model.velocity_range(f.code, calibrated=False)
-        inputs = list(range(lo, hi + 1, settings.step))
-        if inputs[-1] != hi:
-            inputs.append(hi)
-        key = REFERENCE_KEYS[f.number][0]
-        rows = {"input": [], "played": [], "delay": [], "release": [], "hold": [], "release_short": []}
-        for v in inputs:
-            p = model.press_params(f.code, v, calibrated=False)
-            attempt = PressAttempt(0, f.code, key, p.j2, p.j3, p.j4, p.time_from_start)
-            first = presser.press(attempt)
-            a, release, held_at = presser.press_cycle(attempt, settings.hold, settings.lift_time, first)
-            rows["release_short"].append(
-                [float(presser.press_cycle(attempt, h, settings.lift_time, first)[1]) for h in settings.short_holds]
-            )
-            rows["input"].append(int(v))
-            rows["played"].append(int(a.velocity))
-            rows["delay"].append(float(a.duration_to_signal))
-            rows["release"].append(float(release))
-            rows["hold"].append([float(x) for x in held_at])
-            if progress:
-                progress()
-        out["fingers"][f.code] = rows
+        white, black = REFERENCE_KEYS[f.number]
+        out["fingers"][f.code] = _measure(model, presser, f.code, white, settings, progress)
+        out["black"][f.code] = _measure(model, presser, f.code, black, settings, progress)
     return out
+
+
+def _measure(
+    model: PressModel,
+    presser: Presser,
+    code: str,
+    key: int,
+    settings: CalibrationSettings,
+    progress: Callable[[], None] | None,
+) -> dict:
+    """One finger's calibrated presses over ``key``, every ``settings.step`` MDN inputs."""
+    lo, hi = model.velocity_range(code, calibrated=False)
+    inputs = list(range(lo, hi + 1, settings.step))
+    if inputs[-1] != hi:
+        inputs.append(hi)
+    rows = {"input": [], "played": [], "delay": [], "release": [], "hold": [], "release_short": []}
+    for v in inputs:
+        p = model.press_params(code, v, calibrated=False)
+        attempt = PressAttempt(0, code, key, p.j2, p.j3, p.j4, p.time_from_start)
+        first = presser.press(attempt)
+        a, release, held_at = presser.press_cycle(attempt, settings.hold, settings.lift_time, first)
+        rows["release_short"].append(
+            [float(presser.press_cycle(attempt, h, settings.lift_time, first)[1]) for h in settings.short_holds]
+        )
+        rows["input"].append(int(v))
+        rows["played"].append(int(a.velocity))
+        rows["delay"].append(float(a.duration_to_signal))
+        rows["release"].append(float(release))
+        rows["hold"].append([float(x) for x in held_at])
+        if progress:
+            progress()
+    return rows
 
 
 def calibrate_contents(

@@ -24,7 +24,7 @@ from pianohand.fileio import atomic_open, read_input
 from pianohand.hand.fingers import FINGERS, parse_finger
 from pianohand.keyboard.layout import KeyDimensions
 from pianohand.keyboard.sensing import VelocitySensing
-from pianohand.press.calibration import choose, played_range, release_delays
+from pianohand.press.calibration import FLOOR, choose, played_range, release_delays, table
 from pianohand.press.checksum import contents_digest
 from pianohand.press.data import PressData
 from pianohand.press.duration import DurationMLP
@@ -35,7 +35,6 @@ from pianohand.version import __version__
 FORMAT = "pianohand-press-model"
 FORMAT_VERSION = 2  # 2: the duration regressor predicts delay / time_from_start
 MIN_SOUNDED = 40  # rows a finger needs before it gets a model
-FLOOR_VELOCITY = 1  # the sensor's lowest velocity: slower keys read 1 too
 HUBER_DELTA = 0.5  # of the delay regressors' Huber loss, in standard deviations of the delay fraction
 
 
@@ -171,7 +170,7 @@ def train(
         # note-on is a matter of servo settling. The regressor learns from every press (it
         # must not extrapolate wildly for them); the metrics give the presses above the
         # floor and all of them.
-        above = vel[:, 0] > FLOOR_VELOCITY
+        above = vel[:, 0] > FLOOR
         dur_nets = []
         for k in range(settings.duration_ensemble):
             torch.manual_seed(settings.seed * 104729 + 31 * parse_finger(code).number + k)
@@ -331,12 +330,12 @@ class PressModel:
         """What the most-likely presses played in simulation (see :mod:`pianohand.press.calibrate`)."""
         return self.contents.get("calibration")
 
-    def velocity_range(self, finger, calibrated: bool = True) -> tuple[int, int]:
-        """The velocities this finger plays: those its calibrated presses played, or
-        without a calibration the 1st-99th percentile of the training data."""
+    def velocity_range(self, finger, calibrated: bool = True, black: bool = False) -> tuple[int, int]:
+        """The velocities this finger plays on keys of one colour: those its calibrated
+        presses played, or without a calibration the 1st-99th percentile of the training data."""
         code, f = self._finger(finger)
         if calibrated and self.calibration:
-            r = played_range(self.calibration, code)
+            r = played_range(self.calibration, code, black)
             if r is not None:
                 return r
         lo, hi = f["velocity_range"]
@@ -359,26 +358,27 @@ class PressModel:
         p["time_from_start"] = max(p["time_from_start"], 0.05)
         return p
 
-    def press_params(self, finger, velocity: float, calibrated: bool = True) -> PressParams:
-        """The press for ``velocity`` (clamped to the finger's range): with a calibration,
-        the most likely press of the MDN input whose press played closest to it, with that
-        press's measured delays; otherwise the MDN's most likely press for ``velocity``."""
+    def press_params(self, finger, velocity: float, calibrated: bool = True, black: bool = False) -> PressParams:
+        """The press for ``velocity`` on a key of one colour (clamped to the finger's range
+        there): with a calibration, the most likely press of the MDN input whose press
+        played closest to it over such a key, with that press's measured delays; otherwise
+        the MDN's most likely press for ``velocity``."""
         code, f = self._finger(finger)
-        lo, hi = self.velocity_range(code, calibrated)
+        lo, hi = self.velocity_range(code, calibrated, black)
         v = float(min(max(velocity, lo), hi))
         extra = {}
         v_in = v
         if calibrated and self.calibration:
-            k = choose(self.calibration, code, v)
+            k = choose(self.calibration, code, v, black)
             if k is not None:
-                rows = self.calibration["fingers"][code]
+                rows = table(self.calibration, code, black)
                 v_in = float(rows["input"][k])
                 extra = {
                     "press_delay": float(rows["delay"][k]),
                     "release_delay": float(rows["release"][k]),
                     "expected_velocity": int(rows["played"][k]),
                     "hold": tuple(float(x) for x in rows.get("hold", [()] * (k + 1))[k]),
-                    "release_delays": release_delays(self.calibration, code, k),
+                    "release_delays": release_delays(self.calibration, code, k, black),
                 }
         p = self._most_likely(code, f, v_in)
         return PressParams(
