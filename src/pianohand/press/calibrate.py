@@ -1,9 +1,9 @@
 """Calibrating a press model in simulation: what its most-likely presses really play.
 
 For each finger, key colour and a grid of MDN input velocities, the most likely press is
-simulated from the finger's press pose for that colour as the planner plays it — press to the note-on, a gentle
-hold, lift back — and the played velocity, the delay to the note-on, the delay from the
-lift to the note-off and the hold reference are recorded. The release is measured after
+simulated from the finger's press pose for that colour as the planner plays it — press to
+the note-on, a gentle hold, lift back — and the played velocity, the delay to the note-on,
+the delay from the lift to the note-off and the hold reference are recorded. The release is measured after
 short holds too: a key may linger under a finger lifting soon after a fast press, so a
 staccato note's lift must start earlier than a held one's. :meth:`PressModel.press_params`
 then picks the input whose press played closest to the velocity asked for, and reports
