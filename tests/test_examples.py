@@ -16,7 +16,7 @@ def _blocks(page: str) -> list[str]:
 
 
 def test_the_pages_have_examples():
-    assert [len(_blocks(p)) for p in PAGES] == [3, 1, 1]
+    assert [len(_blocks(p)) for p in PAGES] == [3, 2, 1]
 
 
 @pytest.mark.parametrize("page", PAGES)

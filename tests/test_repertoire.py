@@ -11,7 +11,12 @@ import mido
 import pytest
 
 from pianohand.errors import PianohandError
-from pianohand.performance import PlayOptions, play
+from pianohand.performance import PlayOptions, keyboard_for, play
+from pianohand.plan import Planner
+from pianohand.scene import build_scene
+from pianohand.score import Score
+from pianohand.score.load import load_score
+from pianohand.sim import simulate
 
 REPERTOIRE = Path(__file__).resolve().parents[2] / "shared" / "repertoire"
 PIECES = sorted(REPERTOIRE.glob("*/*.mid"))
@@ -90,3 +95,25 @@ def test_every_piece_of_the_repertoire_plays_or_says_why(tmp_path):
     one_hand = [p.stem for p in PIECES if p.parent.name == "one-hand"]
     assert set(one_hand) <= set(played)  # every melody plays
     assert min(played[p].note_f1_50ms.f1 for p in one_hand) >= 0.9
+
+
+def test_a_note_silent_under_a_held_voice_is_played_with_the_voice_released():
+    """K. 80, bars 3-4: D5 (finger 3) is held from 4.5 s to 7.0 s while the melody moves on with
+    fingers 2, 1, 5, 2 and 4 around it. Rehearsed with D5 held, B4 (finger 1, at 5.0 s)
+    does not sound and touches A#4 and C5; it is played from its own press pose and D5 is
+    released before it. Before, the hand stayed bent over D5 and C6, C5 and E5 after it never
+    sounded (C6 sounded D#5 and F#5 instead)."""
+    score = load_score(REPERTOIRE / "one-hand" / "mozart_k80_violin1.mid")
+    phrase = Score(score.notes[:24], name="k80 phrase", tempo_times=score.tempo_times, tempi=score.tempi)
+    planner = Planner(build_scene(keyboard=keyboard_for(phrase)), rehearse=True)
+    plan = planner.plan(phrase)
+    released = [a for a in plan.adjustments if a.kind == "rehearsal" and "held through it released" in a.message]
+    assert "B4 at 5.00 s" in " ".join(a.message for a in released)
+    d5 = next(pn for pn in plan.notes if pn.note.pitch == 74 and pn.note.finger == 3 and pn.note.onset == 4.5)
+    b4 = next(pn for pn in plan.notes if pn.note.pitch == 71 and pn.note.onset == 5.0)
+    assert d5.offset <= b4.press_start  # released before B4's press
+    played = simulate(plan, planner.scene).notes_played()
+    bars = [pn for pn in plan.notes if 5.0 <= pn.note.onset <= 7.0]  # B4 C6 C5 E5 D5 F#5
+    assert [pn.note.pitch for pn in bars] == [71, 84, 72, 76, 74, 78]
+    for pn in bars:
+        assert any(p == pn.note.pitch and abs(on - pn.onset) < 0.05 for on, _, p, _ in played), pn.note

@@ -137,7 +137,28 @@ class Placer:
                     alone,
                 )
                 out.adjustments += repair.adjustments
+                if held and any(a.kind == "rehearsal" for a in repair.adjustments):
+                    unheld = self._unheld(chord, angled, out, corrections)
+                    if unheld is not None:
+                        repair, held = unheld, {}
+                        out.untrained -= 1
+                        out.adjustments += repair.adjustments
         self._keep(chord, repair, held, out)
+
+    def _unheld(self, chord: Chord, angled: set[int], out: Placement, corrections: Corrections) -> Repair | None:
+        """The chord from its fingers' own press poses, the notes held through it released
+        (they end before it): for a chord that does not sound cleanly in a pose that holds
+        them. None when it has no such pose."""
+        choice = self.chooser.choose({n.finger: n.pitch for n in chord.notes}, angled, out.previous, {})
+        if not choice.found or not all(self.chooser.in_press_pose(choice.pose, n) for n in chord.notes):
+            return None
+        names = ", ".join(note_name(n.pitch) for n in chord.notes)
+        text = (
+            f"{names} at {chord.onset:.2f} s played from its press pose, the notes held through it released: "
+            "it did not sound cleanly while they were held"
+        )
+        params = tuple(self.params(n, corrections) for n in chord.notes)
+        return Repair(chord.notes, choice.pose, params, adjustments=(Adjustment("rehearsal", len(out.chords), text),))
 
     def _choose(
         self,
