@@ -137,28 +137,35 @@ class Placer:
                     alone,
                 )
                 out.adjustments += repair.adjustments
-                if held and any(a.kind == "rehearsal" for a in repair.adjustments):
-                    unheld = self._unheld(chord, angled, out, corrections)
-                    if unheld is not None:
-                        repair, held = unheld, {}
-                        out.untrained -= 1
-                        out.adjustments += repair.adjustments
+                repair, held = self._unheld(chord, repair, held, angled, out, corrections)
         self._keep(chord, repair, held, out)
 
-    def _unheld(self, chord: Chord, angled: set[int], out: Placement, corrections: Corrections) -> Repair | None:
-        """The chord from its fingers' own press poses, the notes held through it released
-        (they end before it): for a chord that does not sound cleanly in a pose that holds
-        them. None when it has no such pose."""
+    def _unheld(
+        self,
+        chord: Chord,
+        repair: Repair,
+        held: dict[int, int],
+        angled: set[int],
+        out: Placement,
+        corrections: Corrections,
+    ) -> tuple[Repair, dict[int, int]]:
+        """A chord that did not sound cleanly when rehearsed with notes held through it,
+        played from its fingers' own press poses and holding nothing (the held notes end
+        before it), when it has such poses; else ``repair`` and ``held`` as they are."""
+        if not held or not any(a.kind == "rehearsal" for a in repair.adjustments):
+            return repair, held
         choice = self.chooser.choose({n.finger: n.pitch for n in chord.notes}, angled, out.previous, {})
         if not choice.found or not all(self.chooser.in_press_pose(choice.pose, n) for n in chord.notes):
-            return None
+            return repair, held
         names = ", ".join(note_name(n.pitch) for n in chord.notes)
         text = (
             f"{names} at {chord.onset:.2f} s played from its press pose, the notes held through it released: "
             "it did not sound cleanly while they were held"
         )
         params = tuple(self.params(n, corrections) for n in chord.notes)
-        return Repair(chord.notes, choice.pose, params, adjustments=(Adjustment("rehearsal", len(out.chords), text),))
+        out.untrained -= 1
+        out.adjustments.append(Adjustment("rehearsal", len(out.chords), text))
+        return Repair(chord.notes, choice.pose, params), {}
 
     def _choose(
         self,
