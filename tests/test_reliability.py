@@ -306,3 +306,13 @@ def test_view_without_a_display_is_refused_before_any_work(tmp_path, monkeypatch
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     _one_line(["play", "--practice", "1", "--view", "--out", tmp_path / "o"], "--view needs a display", "--video")
     assert not (tmp_path / "o").exists()
+
+
+def test_a_model_out_that_is_a_folder_is_refused_before_any_work(tmp_path):
+    """Training and calibrating take minutes: a folder given as the model file is refused first."""
+    data = _file(tmp_path, "c.csv", "not read\n")
+    _one_line(["train-mdn", data, "--out", tmp_path], "--out names the folder", "give a model file path")
+    model = tmp_path / "m.pt"
+    model.write_bytes(default_model_path().read_bytes())
+    _one_line(["calibrate", model, "--out", tmp_path], "--out names the folder")
+    assert model.read_bytes() == default_model_path().read_bytes()

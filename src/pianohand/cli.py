@@ -491,6 +491,7 @@ def train_mdn(
         t0 = time.perf_counter()
         if same_file(out, data):
             raise PianohandError(f"--out names the data {data}: write the model elsewhere")
+        _model_out(out)
         pressed = load_press_data(data)
         if pressed.header.get("hand", "builtin") != hand:
             raise PianohandError(
@@ -558,6 +559,7 @@ def calibrate_model(
     each finger's white and black reference keys (the networks are kept)."""
     try:
         t0 = time.perf_counter()
+        _model_out(out or model)
         contents = PressModel.load(model).contents
         with _progress() as bar:
             task = bar.add_task("calibrating", total=None)
@@ -570,6 +572,12 @@ def calibrate_model(
         _fail(PianohandError(f"cannot write {out or model}: {exc.strerror}"))
     _print_calibration(contents["calibration"])
     console.print(f"wrote {out or model} (calibrated in {time.perf_counter() - t0:.0f} s)")
+
+
+def _model_out(out: str) -> None:
+    """Refuse a model path that cannot be written, before the work that makes the model."""
+    if Path(out).is_dir():
+        raise PianohandError(f"--out names the folder {out}: give a model file path")
 
 
 def _print_calibration(calibration: dict) -> None:

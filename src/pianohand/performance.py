@@ -141,7 +141,7 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tu
         planner,
         score,
         runs=options.practice,
-        frame_rate=None if options.port else frames,
+        frame_rate=frames,  # None with --port: play() refuses it beside --video and --view
         tempo=options.tempo,
         strict=options.strict,
         uniform=options.uniform,
