@@ -36,21 +36,34 @@ def test_mdn_recovers_a_two_branch_inverse_where_a_regressor_returns_the_mean():
     t = rng.uniform(-1.0, 1.0, 1000)
     x = t * t + rng.normal(0.0, 0.01, t.size)
     threads = torch.get_num_threads()
-    torch.set_num_threads(1)  # the same summation order, so the same training, on any machine
+    torch.set_num_threads(1)  # one summation order on this machine (another CPU may train otherwise)
     X = torch.tensor(x[:, None], dtype=torch.float32)
     T = torch.tensor(t[:, None], dtype=torch.float32)
-    torch.manual_seed(0)
-    mdn = MDN(n_in=1, n_out=1, hidden=24, components=3, layers=2)
-    reg = torch.nn.Sequential(
-        torch.nn.Linear(1, 24), torch.nn.Tanh(), torch.nn.Linear(24, 24), torch.nn.Tanh(), torch.nn.Linear(24, 1)
-    )
-    for model, loss_fn in ((mdn, lambda m: nll(m(X), T)), (reg, lambda m: ((m(X) - T) ** 2).mean())):
+
+    def train(model, loss_fn):
         opt = torch.optim.Adam(model.parameters(), lr=1e-2)
         for _ in range(1200):
             opt.zero_grad()
             loss = loss_fn(model)
             loss.backward()
             opt.step()
+        with torch.no_grad():
+            return float(loss_fn(model))
+
+    # A mixture's likelihood has poor local optima (a component on the mean): the best of
+    # three seeded restarts, as one trains mixtures. Which seed wins depends on the CPU's
+    # floating-point kernels; that the best one splits the branches does not.
+    mdns = []
+    for seed in range(3):
+        torch.manual_seed(seed)
+        mdn = MDN(n_in=1, n_out=1, hidden=24, components=3, layers=2)
+        mdns.append((train(mdn, lambda m: nll(m(X), T)), seed, mdn))
+    mdn = min(mdns, key=lambda r: (r[0], r[1]))[2]
+    torch.manual_seed(0)
+    reg = torch.nn.Sequential(
+        torch.nn.Linear(1, 24), torch.nn.Tanh(), torch.nn.Linear(24, 24), torch.nn.Tanh(), torch.nn.Linear(24, 1)
+    )
+    train(reg, lambda m: ((m(X) - T) ** 2).mean())
     torch.set_num_threads(threads)
     xs = np.linspace(0.2, 0.8, 13)
     branch = np.sqrt(xs)

@@ -14,6 +14,7 @@ from hypothesis.extra.numpy import arrays
 from pianohand.errors import ConfigError, LimitViolation, TrajectoryError
 from pianohand.motion import (
     BlendWarning,
+    Bump,
     JointLimits,
     JointTrajectory,
     blend,
@@ -491,3 +492,43 @@ def test_stack_reproduces_its_parts_exactly(deltas, shift):
     # Knots closer than STACK_MERGE are merged: a part may move by up to that in time.
     assert np.allclose(got[:, 2:], second.sample(np.clip(t - shift, 0.0, None)).positions, atol=5e-6)
     assert both.limit_violation(lim, rtol=1e-2) is None  # merged knots may distort a tiny interval
+
+
+# -- bumps ----------------------------------------------------------------------------
+@given(st.integers(3, 8), st.integers(3, 8))
+def test_a_bump_rests_at_both_ends_and_peaks_at_one(rise, fall):
+    bump = Bump(rise, fall)
+    b, db, d2b = bump(np.array([0.0, 1.0]))
+    assert np.array_equal(b, [0.0, 0.0]) and np.array_equal(db, [0.0, 0.0]) and np.array_equal(d2b, [0.0, 0.0])
+    top = rise / (rise + fall)
+    peak, slope, _ = bump(np.array([top]))
+    assert math.isclose(float(peak[0]), 1.0, rel_tol=1e-12) and abs(float(slope[0])) < 1e-9
+    s = np.linspace(0.0, 1.0, 2001)
+    values = bump(s)[0]
+    assert values.min() >= 0.0 and values.max() <= 1.0 + 1e-12
+    assert int(np.argmax(values)) == int(round(top * 2000))
+
+
+@given(st.integers(3, 6), st.integers(3, 6), st.floats(0.02, 0.98))
+def test_a_bumps_derivatives_are_its_slope_and_curvature(rise, fall, s):
+    bump, h = Bump(rise, fall), 1e-6
+    (b0, v0, _), (b1, v1, _) = bump(np.array([s - h])), bump(np.array([s + h]))
+    _, v, a = bump(np.array([s]))
+    assert math.isclose(float((b1 - b0)[0] / (2 * h)), float(v[0]), rel_tol=1e-5, abs_tol=1e-5)
+    assert math.isclose(float((v1 - v0)[0] / (2 * h)), float(a[0]), rel_tol=1e-4, abs_tol=1e-3)
+
+
+@given(st.floats(0.001, 0.05), st.floats(0.2, 5.0), st.floats(2.0, 60.0), st.integers(3, 6), st.integers(3, 6))
+def test_a_bump_over_its_shortest_duration_stays_within_the_limits(height, velocity, acceleration, rise, fall):
+    bump = Bump(rise, fall)
+    T = bump.shortest(height, velocity, acceleration)
+    _, db, d2b = bump(np.linspace(0.0, 1.0, 4001))
+    assert np.max(np.abs(height * db / T)) <= velocity * (1 + 1e-9)
+    assert np.max(np.abs(height * d2b / T**2)) <= acceleration * (1 + 1e-9)
+    # And one limit is reached: it is the shortest.
+    assert max(np.max(np.abs(height * db / T)) / velocity, np.max(np.abs(height * d2b / T**2)) / acceleration) > 0.999
+
+
+def test_a_bump_needs_exponents_of_three():
+    with pytest.raises(ValueError, match="at least 3"):
+        Bump(2, 3)

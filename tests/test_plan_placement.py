@@ -81,7 +81,9 @@ def test_hand_positions_play_every_note_from_a_trained_pose(planner):
             (c.move is None) == (b.pose is c.pose) for b, c in zip(built.chords, built.chords[1:])
         )
     )
-    assert built.fastest < 1.0  # faster than written
+    # Within 8 % of written, uniformly: the move from D4 to the thumb's C4 waits for the index
+    # finger to rise clear of C#4 and D#4 (1.071; it was 0.99 when moves did not wait).
+    assert built.fastest < 1.08
     # The fastest plan (in positions, or note by note with the fingers of a position
     # coming down while others play, whichever is faster) misses no note either.
     plan = planner.plan(score, tempo="max")

@@ -88,10 +88,12 @@ def test_fingers_of_one_hand_position_play_without_the_hand_moving(planner):
 
 
 def test_a_slow_passage_is_slowed_there_only(planner):
-    # Quarter notes, two notes too fast for the hand's move to C5, then quarters again.
+    # Quarter notes in one hand position (fingers 2-3-2), two notes too fast for the hand's
+    # move to D5, then quarters again.
     written = np.array([0.0, 0.5, 1.0, 1.05, 1.55, 2.05, 2.55])
-    pitches = [60, 62, 60, 72, 71, 72, 71]
-    notes = [Note(t, 0.4 if t != 1.0 else 0.04, p, 64) for t, p in zip(written, pitches)]
+    pitches = [62, 64, 62, 74, 72, 74, 72]
+    fingers = [2, 3, 2, None, None, None, None]
+    notes = [Note(t, 0.4 if t != 1.0 else 0.04, p, 64, finger=f) for t, p, f in zip(written, pitches, fingers)]
     plan = planner.plan(Score(notes, name="t", tempi=(120.0,)))
     gaps = np.diff([n.onset for n in plan.notes])
     slowed = {

@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from pianohand.errors import ConfigError
-from pianohand.hand.fingers import Finger, parse_finger
+from pianohand.hand.fingers import FINGERS, Finger, parse_finger
 from pianohand.hand.postures import hand_posture
 from pianohand.ik.targets import HoverSpec, KeyTarget, key_target
 from pianohand.ik.tasks import CouplingTask, HeadingTask, PositionTask
@@ -119,6 +119,8 @@ class HandIK:
         self._mount = np.array([self._dof[j] for j in self.hand.mount_joints])
         self.rest = self.posture_q("hover")
         self._finger_geoms = self._geoms_by_finger()
+        self._tip_sites = [m.site(self.hand.finger(f).site).id for f in FINGERS]
+        self._tip_data = mujoco.MjData(m)
         self._lo, self._hi = m.jnt_range[:, 0].copy(), m.jnt_range[:, 1].copy()
 
     # ------------------------------------------------------------------ helpers
@@ -152,6 +154,12 @@ class HandIK:
     def fingertip(self, q: np.ndarray, finger: "Finger | int | str") -> np.ndarray:
         self.configuration.update(q)
         return self.configuration.get_transform_frame_to_world(self.hand.finger(finger).site, "site").translation()
+
+    def fingertips(self, q: np.ndarray) -> np.ndarray:
+        """(5, 3) world positions of fingertips 1-5 at ``q`` (kinematics only, in data of its own)."""
+        self._tip_data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, self._tip_data)
+        return self._tip_data.site_xpos[self._tip_sites].copy()
 
     def slid(self, q: np.ndarray, finger: "Finger | int | str", from_note: int, to_note: int) -> np.ndarray:
         """``q`` with only the mount's x/y slides moved, so that ``finger`` stands over

@@ -8,14 +8,16 @@ are those of ``docs/play.md``'s glossary.
 """
 
 from pianohand.plan.durations import CONTROL_RATE
-from pianohand.plan.moves import HOP, HOP_HEIGHT, OVER_HEIGHT
+from pianohand.plan.moves import ARC_HEIGHTS, CLEARANCE, HOP, HOP_HEIGHT, OVER_HEIGHT
 from pianohand.plan.planner import AUTO_REHEARSE, Planner, plan_performance
 from pianohand.plan.rehearsal import Rehearsal, Rehearser
 from pianohand.plan.types import Adjustment, Chord, Plan, PlannedNote, TempoError
 
 __all__ = [
+    "ARC_HEIGHTS",
     "AUTO_REHEARSE",
     "Adjustment",
+    "CLEARANCE",
     "CONTROL_RATE",
     "Chord",
     "HOP",

@@ -20,6 +20,12 @@ from pianohand.press.model import PressModel
 from pianohand.score.score import Score
 
 
+def hops_over(before: Chord, chord: Chord) -> bool:
+    """Whether the move from ``before`` into ``chord`` hops over the keys whatever its
+    distance: into or out of a hand press."""
+    return chord.hand_press is not None or before.hand_press is not None
+
+
 class Builder:
     """Builds pieces for one hand."""
 
@@ -78,11 +84,14 @@ class Builder:
             if before.pose is chord.pose:
                 out.append(chord)
                 continue
-            over = chord.hand_press is not None or before.hand_press is not None
-            move = self.mover.move(before.pose, chord.pose, over)
+            over = hops_over(before, chord)
             fingers = None if over else self.finger_move(before.pose, chord.pose)
-            rises = self.mover.rises(before.pose, chord.pose, over)
-            out.append(replace(chord, move=move, finger_move=fingers, rises=rises))
+            # An arc moves the hand: not while it stays, nor under notes held through the move.
+            arcs = fingers is None and not chord.held
+            move = self.mover.move(before.pose, chord.pose, over, arcs)
+            rises = self.mover.rises(before.pose, chord.pose, over, arcs)
+            arced = self.mover.bends(before.pose, chord.pose, over, arcs)
+            out.append(replace(chord, move=move, finger_move=fingers, rises=rises, arced=arced))
         return out
 
     def finger_move(self, a: np.ndarray, b: np.ndarray) -> tuple[int, ...] | None:

@@ -9,4 +9,6 @@ AFTER_HIT = 0.01  # after a chord's note-ons before the hand may move on
 MIN_HOLD = 0.03  # a note sounds at least this long before its finger may lift
 MIN_IOI = 0.05  # between consecutive onsets at the fastest (distinct notes, not a smear)
 DEFAULT_RELEASE_DELAY = 0.09  # from the lift start to the note-off when the press model has no calibration
+FINGER_LAG = 0.1  # s the fingers' servos follow a fast move of the hand behind their reference (measured: 50-220 ms)
+ARC_SETTLE = FINGER_LAG  # between arriving at a pose by an arc and a press from it: the fingers catch up
 RISE_AFTER = 0.04  # s after a lift starts before a move over the keys lifts the hand (the finger rising first)

@@ -30,7 +30,7 @@ from pianohand.hand.limits import hand_joint_limits
 from pianohand.ik import HandIK, HoverSpec
 from pianohand.ik.poses import PressPoses
 from pianohand.keyboard.notes import note_name
-from pianohand.plan.build import Builder
+from pianohand.plan.build import Builder, hops_over
 from pianohand.plan.corrections import NONE, Corrections
 from pianohand.plan.durations import CONTROL_RATE
 from pianohand.plan.hand_press import HandPresser
@@ -174,7 +174,11 @@ class Planner:
             return Timeline(onsets, factor * (onsets - onsets[0]), factor), []
         pacing = paced(onsets, want, needs.required, needs.pairs)
         late = [int(b) for b in np.flatnonzero(pacing.cause >= 0)]
-        leaders = {b: self.mover.leader(kept[b - 1].pose, kept[b].pose) for b in late if kept[b].move is not None}
+        leaders = {
+            b: self.mover.leader(kept[b - 1].pose, kept[b].pose, hops_over(kept[b - 1], kept[b]), not kept[b].held)
+            for b in late
+            if kept[b].move is not None
+        }
         slowed = slowdowns(kept, built.notes, needs, pacing, want, leaders)
         if strict and slowed:
             raise TempoError(

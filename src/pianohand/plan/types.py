@@ -9,7 +9,7 @@ import numpy as np
 
 from pianohand.errors import PianohandError
 from pianohand.motion.trajectory import JointTrajectory
-from pianohand.plan.durations import FINGER_SETTLE, SETTLE
+from pianohand.plan.durations import ARC_SETTLE, FINGER_SETTLE, SETTLE
 from pianohand.press.hand import HandPress
 from pianohand.press.params import PressParams
 from pianohand.score.score import Note, Skip
@@ -45,7 +45,8 @@ class Chord:
     at once instead of the fingers. A ``finger_move`` changes only those fingers' joints
     while the hand stays (a finger coming down over its key): it runs while other fingers
     play. A move that ``rises`` goes over the keys, lifting the fingers off their keys
-    itself: it may start RISE_AFTER into their lift."""
+    itself: it may start RISE_AFTER into their lift; one that is ``arced`` goes fast where a
+    straight move would catch the keys, as the fingers' servos lag it."""
 
     notes: tuple[Note, ...]
     onset: float  # written, s
@@ -55,6 +56,7 @@ class Chord:
     hand_press: HandPress | None = None
     finger_move: tuple[int, ...] | None = None  # the fingers the move changes when the hand stays (None: it moves)
     rises: bool = False  # the move goes over the keys, its first leg lifting the hand straight up
+    arced: bool = False  # arcs where a straight move would catch the keys: the fingers arrive ARC_SETTLE late
 
     @property
     def fingers(self) -> list[int]:
@@ -63,7 +65,9 @@ class Chord:
     @property
     def settle(self) -> float:
         """Seconds between arriving in this chord's pose and its first press."""
-        return FINGER_SETTLE if self.finger_move is not None else SETTLE
+        if self.finger_move is not None:
+            return FINGER_SETTLE
+        return ARC_SETTLE if self.arced else SETTLE
 
     @property
     def move_time(self) -> float:
