@@ -101,8 +101,7 @@ class Mover:
         ``a`` to ``b``: moved straight, it would catch the keys on the way."""
         rot = self.scene.keyboard_pose.rotation()
         low = self.scene.keyboard_pose.z + self.scene.keyboard.dims.black_rise + 2.0 * self.ik.spec.height
-        for f in range(1, 6):
-            ta, tb = self.ik.fingertip(a, f), self.ik.fingertip(b, f)
+        for ta, tb in zip(self.ik.fingertips(a), self.ik.fingertips(b)):
             if max(ta[2], tb[2]) < low and float(np.linalg.norm((rot.T @ (tb - ta))[:2])) > HOP:
                 return True
         return False
@@ -160,7 +159,7 @@ class Mover:
         shapes = [(0.0, BUMPS[0], d) for d in DELAYS]
         shapes += [(h, bump, d) for h in ARC_HEIGHTS for bump in BUMPS for d in DELAYS]
         shapes.sort(key=lambda s: max(straight.duration + s[2], s[1].shortest(s[0], zv, za)))
-        paths: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
+        paths: dict[tuple[float, float], tuple[JointTrajectory, np.ndarray, np.ndarray]] = {}
         u = np.linspace(0.0, straight.duration, 201)
         own = straight.sample(u)
         height_profile = (u, own.velocities[:, z], own.accelerations[:, z])
@@ -170,12 +169,13 @@ class Mover:
                 continue
             key = (delay, end)
             if key not in paths:
-                paths[key] = self._servo_tips(a, b, straight, delay, end)
-            t, tips = paths[key]
+                path = self._slowed(a, b, straight, delay, end)
+                paths[key] = (path, *self._servo_tips(path, delay, end))
+            path, t, tips = paths[key]
             raised = tips.copy()
             raised[..., 2] += height * bump(t / end)[0][:, None]
             if self._clear(raised):
-                arc = self._arced(a, b, height, bump, delay, end)
+                arc = self._arced(a, b, path, height, bump, delay)
                 if arc.limit_violation(self.limits) is None:
                     return arc
         return None
@@ -200,7 +200,7 @@ class Mover:
         u, v0, a0 = profile
         for slower in np.linspace(1.0, 3.0, 21):
             end = fastest * slower
-            k = min(1.0, straight.duration / (end - delay))
+            k = _speed(straight, delay, end)
             t = delay + u / k  # where the slowed PTP passes the straight one's samples
             _, db, d2b = bump(t / end)
             if np.all(np.abs(k * v0 + height * db / end) <= zv) and np.all(
@@ -209,15 +209,20 @@ class Mover:
                 return float(end)
         return None
 
-    def _servo_tips(
+    def _slowed(
         self, a: np.ndarray, b: np.ndarray, straight: JointTrajectory, delay: float, end: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """ARC_SAMPLES instants of the slowed PTP from ``a`` to ``b`` (``delay`` s late, ending
-        at ``end``) and the fingertips there as the servos follow it (keyboard frame): the
-        fingers FINGER_LAG behind their reference, and at first up to LIFT_DROP lower still
-        (a finger just lifted has not risen yet)."""
-        k = min(1.0, straight.duration / (end - delay))
-        path = ptp(a, b, self.limits, k, k * k, joint_names=self.joints.names)
+    ) -> JointTrajectory:
+        """The PTP from ``a`` to ``b`` slowed so that, ``delay`` s late, it ends at ``end``."""
+        if delay == 0.0 and end == straight.duration:
+            return straight
+        k = _speed(straight, delay, end)
+        return ptp(a, b, self.limits, k, k * k, joint_names=self.joints.names)
+
+    def _servo_tips(self, path: JointTrajectory, delay: float, end: float) -> tuple[np.ndarray, np.ndarray]:
+        """ARC_SAMPLES instants of ``path`` started ``delay`` s late (ending at ``end``) and the
+        fingertips there as the servos follow it (keyboard frame): the fingers FINGER_LAG
+        behind their reference, and at first up to LIFT_DROP lower still (a finger just
+        lifted has not risen yet)."""
         t = np.linspace(0.0, end, ARC_SAMPLES)
         q = path.sample(t - delay).positions.copy()
         fingers = [i for idx in self.joints.fingers.values() for i in idx]
@@ -234,16 +239,13 @@ class Mover:
         return bool(np.all(gap >= need - GAP_TOLERANCE))
 
     def _arced(
-        self, a: np.ndarray, b: np.ndarray, height: float, bump: Bump, delay: float, end: float
+        self, a: np.ndarray, b: np.ndarray, path: JointTrajectory, height: float, bump: Bump, delay: float
     ) -> JointTrajectory:
-        """The PTP from ``a`` to ``b`` starting ``delay`` s late and ending at ``end``, the
-        mount's height raised by ``height`` times ``bump`` on the way."""
-        straight = self._straight(a, b)
+        """``path`` (from ``a`` to ``b``) starting ``delay`` s late, the mount's height raised
+        by ``height`` times ``bump`` on the way."""
         if height == 0.0 and delay == 0.0:
-            return straight
+            return path
         z = self.joints.mount_z
-        k = min(1.0, straight.duration / (end - delay))
-        path = ptp(a, b, self.limits, k, k * k, joint_names=self.joints.names)
         end = float(path.times[-1]) + delay
         times = np.unique(np.concatenate([[0.0], path.times + delay, np.linspace(0.0, end, 17)[1:-1]]))
         after, before = path.sample(times - delay), path.sample(times - delay, side="left")
@@ -290,3 +292,9 @@ class Mover:
             return JointTrajectory.stack([(path, 0.0), (posture, legs[0].duration)], names)
         path = JointTrajectory.concatenate([leg for leg in legs if leg.duration > 0] or legs[:1])
         return JointTrajectory.stack([(path, 0.0), (posture, max(0.0, path.duration - legs[-1].duration))], names)
+
+
+def _speed(straight: JointTrajectory, delay: float, end: float) -> float:
+    """The velocity scaling that slows ``straight`` so that, ``delay`` s late, it ends at
+    ``end`` (its acceleration scaling: the square)."""
+    return min(1.0, straight.duration / (end - delay))

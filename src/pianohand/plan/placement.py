@@ -154,8 +154,8 @@ class Placer:
         before it), when it has such poses; else ``repair`` and ``held`` as they are."""
         if not held or not any(a.kind == "rehearsal" for a in repair.adjustments):
             return repair, held
-        choice = self.chooser.choose({n.finger: n.pitch for n in chord.notes}, angled, out.previous, {})
-        if not choice.found or not all(self.chooser.in_press_pose(choice.pose, n) for n in chord.notes):
+        choice = self._own_press_pose(chord, angled, out.previous, {})
+        if choice is None:
             return repair, held
         names = ", ".join(note_name(n.pitch) for n in chord.notes)
         text = (
@@ -189,11 +189,21 @@ class Placer:
             if not all(self.chooser.in_press_pose(shared, n) for n in chord.notes):
                 # A finger the position does not stand in its press pose: the chord's own
                 # pose instead, when that one does.
-                mine = self.chooser.choose(own, angled, previous, held)
-                if mine.found and all(self.chooser.in_press_pose(mine.pose, n) for n in chord.notes):
+                mine = self._own_press_pose(chord, angled, previous, held)
+                if mine is not None:
                     return mine
             return PoseChoice(shared, held=held)
         return self.chooser.choose(own, angled, previous, held)
+
+    def _own_press_pose(
+        self, chord: Chord, angled: set[int], previous: np.ndarray | None, held: dict[int, int]
+    ) -> PoseChoice | None:
+        """The chord's own pose when every one of its fingers stands there in its press pose,
+        else None."""
+        choice = self.chooser.choose({n.finger: n.pitch for n in chord.notes}, angled, previous, held)
+        if choice.found and all(self.chooser.in_press_pose(choice.pose, n) for n in chord.notes):
+            return choice
+        return None
 
     def _keep(self, chord: Chord, repair: Repair, held: dict[int, int], out: Placement) -> None:
         index = len(out.chords)
