@@ -1,17 +1,31 @@
 #!/usr/bin/env bash
 # Collect press data and train the default press models shipped in assets/models/.
 # Fixed seeds: running it again gives the same data and (on the same machine) the same model.
-# Usage: scripts/train_default_models.sh [COUNT] [WORKERS]   (defaults: 40000 presses, 2 workers)
+# Usage: scripts/train_default_models.sh [COUNT] [WORKERS] [BLACK]
+#   (defaults: 40000 presses on white keys, 2 workers, 20000 presses on black keys)
 # 40,000: the middle finger sounds in only a fifth of its presses, and its delay regressor
 # needs the presses near the edge of its reach (20,000 left its test p95 above 15 ms).
+# Black keys sound in half or more of the presses: 20,000 give each finger 2,000 or more.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 count="${1:-40000}"
 workers="${2:-2}"
+black="${3:-20000}"
 data="${PIANOHAND_DATA:-$here/pianohand-out/press_data_builtin.csv}"
+black_data="${data%.csv}_black.csv"
+model="$here/assets/models/press_builtin.pt"
 mkdir -p "$(dirname "$data")"
-resume=""
-[ -s "$data" ] && resume="--resume"
 # Presses as fast as 0.08 s (the thesis: 0.2 s) reach velocities up to ~100 instead of ~60.
-pianohand collect "$data" --count "$count" --workers "$workers" --seed 2019 --hand builtin --time-range 0.08,1.75 $resume
-pianohand train-mdn "$data" --out "$here/assets/models/press_builtin.pt" --seed 2019
+for file in "$data" "$black_data"; do
+  resume=""
+  [ -s "$file" ] && resume="--resume"
+  if [ "$file" = "$data" ]; then
+    pianohand collect "$file" --count "$count" --workers "$workers" --seed 2019 --hand builtin --time-range 0.08,1.75 $resume
+  else
+    pianohand collect "$file" --count "$black" --workers "$workers" --seed 2020 --hand builtin --time-range 0.08,1.75 \
+      --keys C#4,D#4,F#4,G#4 $resume
+  fi
+done
+# The white-key networks, then the black-key ones beside them (calibrated together).
+pianohand train-mdn "$data" --out "$model" --seed 2019 --no-calibrate
+pianohand train-mdn "$black_data" --base "$model" --out "$model" --seed 2019

@@ -7,7 +7,7 @@ import pytest
 from pianohand.evaluation import evaluate
 from pianohand.keyboard.notes import is_black
 from pianohand.plan import Planner
-from pianohand.plan.arm import GAIN, MARGIN
+from pianohand.plan.arm import GAIN, MARGIN, STROKE_CLEAR
 from pianohand.press.arm import fastest
 from pianohand.scene import build_scene
 from pianohand.score import Note, Score
@@ -69,6 +69,9 @@ def test_no_stroke_where_the_notes_around_take_the_hand(scene):
             assert p.lift_start >= stroke.busy(fastest(p.press_start, p.params))[1]
             others = [q for j, q in enumerate(plan.notes) if j != i]
             assert all(q.lift_start <= p.press_start - MARGIN or q.press_start >= landed + MARGIN for q in others)
+            # Its finger presses again only once the stroked key has had time to rise.
+            again = [q.press_start for q in others if q.note.finger == p.note.finger and q.press_start > p.press_start]
+            assert not again or min(again) >= p.offset + STROKE_CLEAR - 1e-9
     soft = _line(0.5, 0.3, velocity=70)  # within every finger's range
     plan, _, _ = _played(scene, Planner(scene), soft)
     assert not any(p.params.arm > 0 for p in plan.notes)

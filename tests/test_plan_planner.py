@@ -26,6 +26,18 @@ def _melody(pitches, step=0.5, hold=0.9, velocity=64):
     return Score(tuple(Note(i * step, i * step + hold * step, p, velocity) for i, p in enumerate(pitches)), name="t")
 
 
+def test_the_thumb_plays_a_black_key_at_the_velocities_asked():
+    # Its own black-key press model, held with the firmer push its calibration found (the
+    # white-key model's presses played C#4 at 1-38, one of them silent).
+    scene = build_scene(keyboard="53-72")
+    velocities = (20, 40, 60, 40, 20)
+    score = Score(tuple(Note(1.0 + 0.6 * i, 1.3 + 0.6 * i, 61, v, 1) for i, v in enumerate(velocities)))
+    plan = Planner(scene).plan(score)
+    report = evaluate(plan, simulate(plan, scene))
+    assert report.note_f1_50ms.f1 == 1.0 and report.velocity_mae <= 6.0
+    assert all(p.params.black and p.params.hold_push > 0.1 for p in plan.notes)
+
+
 def test_five_notes_play_on_time_at_their_velocities(planner):
     score = _melody([60, 62, 64, 65, 67], velocity=50)
     plan = planner.plan(score)

@@ -11,19 +11,31 @@ from typer.testing import CliRunner
 from pianohand.cli import app
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import REFERENCE_KEYS
-from pianohand.press.collect import COLUMNS, HOVER_FIELDS, CollectSettings, PressAttempt, Presser, collect
+from pianohand.press.collect import (
+    COLUMNS,
+    HOVER_FIELDS,
+    CollectSettings,
+    PressAttempt,
+    Presser,
+    collect,
+    hover_settings,
+)
 from pianohand.press.data import load_press_data
-from pianohand.press.model import PressModel, PressParams, TrainSettings, save, train
+from pianohand.press.format import save
+from pianohand.press.model import PressModel, PressParams
+from pianohand.press.profile import HOLD_PUSH, HOLD_PUSHES
+from pianohand.press.train import TrainSettings, merged, train
 from pianohand.scene import build_scene
 
 runner = CliRunner()
 
 
-def _synthetic(path, hand="builtin", n=600, seed=0):
-    """A collection-shaped file whose velocity and delay follow a known law."""
+def _synthetic(path, hand="builtin", n=600, seed=0, key=60, gain=1.0, settings=None):
+    """A collection-shaped file whose velocity and delay follow a known law (``gain`` times
+    as loud for the same press), every press on ``key``."""
     rng = np.random.default_rng(seed)
     with open(path, "w", newline="") as fh:
-        for k, v in CollectSettings(hand=hand).header().items():
+        for k, v in (settings or CollectSettings(hand=hand)).header().items():
             fh.write(f"# {k}: {v}\n")
         w = csv.writer(fh)
         w.writerow(COLUMNS)
@@ -32,12 +44,12 @@ def _synthetic(path, hand="builtin", n=600, seed=0):
             j2, j3, j4, t = rng.uniform(0, 1.5), rng.uniform(0, 1.5), rng.uniform(0, 1.2), rng.uniform(0.2, 1.75)
             if finger == "th":
                 j2 = j3 = 0.0
-                vel = int(np.clip(80 * j4 / t, 0, 127))
+                vel = int(np.clip(gain * 80 * j4 / t, 0, 127))
             else:
                 j4 = 0.0
-                vel = int(np.clip(60 * j3 / t, 0, 127))
+                vel = int(np.clip(gain * 60 * j3 / t, 0, 127))
             dur = 0.6 * t if vel > 0 else ""
-            w.writerow([i, finger, 60, j2, j3, j4, t, vel, dur, 0])
+            w.writerow([i, finger, key, j2, j3, j4, t, vel, dur, 0])
     return path
 
 
@@ -72,6 +84,51 @@ def test_model_file_round_trips_exactly(trained):
     assert model.press_delay("ff", p) == pytest.approx(0.6 * p.time_from_start, abs=0.03)
     lo, hi = model.velocity_range("ff")
     assert model.press_params("ff", 500).velocity == hi and model.press_params("ff", 500).clamped
+
+
+def test_black_key_networks_are_trained_merged_and_used_for_black_keys(trained, tmp_path):
+    path, white, _ = trained
+    # The same presses play half as loud on C#4: a model of white keys would ask black
+    # keys for half the speed they need.
+    black_csv = _synthetic(tmp_path / "black.csv", n=600, seed=5, key=61, gain=0.5)
+    black, metrics = train(load_press_data(black_csv), TrainSettings(epochs=150, patience=30, hidden=32, seed=1))
+    assert set(black["black"]) == {"th", "ff"} and not black["fingers"] and all(m.black for m in metrics)
+    both = PressModel(merged(white, black))
+    assert both.trained_on("ff", True) and not PressModel(white).trained_on("ff", True)
+    for k, t in white["fingers"]["ff"]["mdn_state"].items():  # the white networks kept as they were
+        assert torch.equal(both.contents["fingers"]["ff"]["mdn_state"][k], t)
+    assert both.press_params("ff", 40) == PressModel(white).press_params("ff", 40)
+    w, b = both.press_params("ff", 40), both.press_params("ff", 40, black=True)
+    assert b.black and not w.black
+    assert 1.5 < (b.j3 / b.time_from_start) / (w.j3 / w.time_from_start) < 2.6  # twice the speed, for half the gain
+    assert both.press_delay("ff", b) == pytest.approx(0.6 * b.time_from_start, abs=0.03)
+    assert {(m["finger"], m["black"]) for m in both.contents["metrics"]} == {
+        ("th", False),
+        ("ff", False),
+        ("th", True),
+        ("ff", True),
+    }
+    # Merging needs data collected alike; the CLI refuses black keys without white ones.
+    other = _synthetic(tmp_path / "deep.csv", key=61, settings=CollectSettings(black_depth=0.04))
+    deep, _ = train(load_press_data(other), TrainSettings(epochs=5, hidden=8, seed=1))
+    with pytest.raises(ConfigError, match="black_depth"):
+        merged(white, deep)
+    r = runner.invoke(app, ["train-mdn", str(black_csv), "--out", str(tmp_path / "b.pt"), "--epochs", "5"])
+    assert r.exit_code == 2 and "on black keys only" in r.output and "Traceback" not in r.output
+    out = tmp_path / "both.pt"
+    args = ["train-mdn", str(black_csv), "--out", str(out), "--base", str(path), "--epochs", "5", "--no-calibrate"]
+    r = runner.invoke(app, args)
+    assert r.exit_code == 0, r.output
+    assert PressModel.load(out).trained_on("th", True)
+
+
+def test_model_files_of_format_2_still_load(trained, tmp_path):
+    _, contents, _ = trained
+    save(dict(contents, format_version=2), tmp_path / "v2.pt")
+    assert PressModel.load(tmp_path / "v2.pt").press_params("ff", 40) == PressModel(contents).press_params("ff", 40)
+    save(dict(contents, format_version=1), tmp_path / "v1.pt")
+    with pytest.raises(ConfigError, match="reads 2 and 3: retrain it"):
+        PressModel.load(tmp_path / "v1.pt")
 
 
 def test_foreign_tampered_and_code_carrying_files_are_refused(trained, tmp_path):
@@ -222,3 +279,17 @@ def test_calibrate_cli_measures_both_colours_and_writes_a_loadable_model(trained
     assert "white" in r.output and "wrote" in r.output
     r = runner.invoke(app, ["calibrate", str(tmp_path / "none.pt")])
     assert r.exit_code == 2 and "none.pt does not exist" in r.output and "Traceback" not in r.output
+
+
+def test_the_thumb_holds_a_black_key_with_the_firmer_push_its_calibration_found():
+    model = PressModel.default()
+    presser = Presser(build_scene(keyboard="53-72"), CollectSettings(**hover_settings(model.contents["data_header"])))
+    p = model.press_params("th", 40, black=True)
+    assert p.black and p.hold_push == HOLD_PUSHES[1] and model.press_params("ff", 40).hold_push == HOLD_PUSH
+    attempt = PressAttempt(0, "th", 61, p.j2, p.j3, p.j4, p.time_from_start)
+    first = presser.press(attempt)
+    assert abs(first.velocity - 40) <= 3
+    gentle, _, _ = presser.press_cycle(attempt, 0.6, 0.08, first, HOLD_PUSH)
+    firm, release, _ = presser.press_cycle(attempt, 0.6, 0.08, first, HOLD_PUSHES[1])
+    assert gentle.velocity == 0  # the key rose under the thumb while it was held
+    assert firm.velocity == first.velocity and 0.0 < release < 0.1

@@ -38,7 +38,9 @@ from pianohand.press.calibration import calibration_summary
 from pianohand.press.collect import CollectSettings, existing_attempts
 from pianohand.press.collect import collect as run_collect
 from pianohand.press.data import load_press_data
-from pianohand.press.model import PressModel, TrainSettings, save, train
+from pianohand.press.format import save
+from pianohand.press.model import PressModel
+from pianohand.press.train import TrainSettings, merged, train
 from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
 from pianohand.scene import build_scene
 from pianohand.version import __version__
@@ -489,9 +491,15 @@ def train_mdn(
     seed: int = typer.Option(0, min=0, help="Seed of the split, initialisation and batches."),
     hand: str = typer.Option("builtin", help="Hand the data must come from: builtin or menagerie."),
     calibrate: bool = typer.Option(True, help="Simulate the most likely presses and store what they played."),
+    base: Optional[str] = typer.Option(
+        None,
+        "--base",
+        help="A model file whose networks are kept for the fingers and key colours the data does not press "
+        "(e.g. black-key networks added to a white-key model); may be --out.",
+    ),
 ) -> None:
-    """Train the press models (an MDN and a duration regressor per finger) from collected data,
-    then calibrate them in simulation."""
+    """Train the press models (an MDN and a duration regressor per finger, per key colour the
+    data presses) from collected data, then calibrate them in simulation."""
     try:
         t0 = time.perf_counter()
         if same_file(out, data):
@@ -503,9 +511,17 @@ def train_mdn(
                 f"{data} was collected with the {pressed.header.get('hand')!r} hand, not {hand!r}: "
                 "collect data with this hand or pass --hand"
             )
+        kept = PressModel.load(base, hand=hand).contents if base else None
         contents, metrics = train(
             pressed, TrainSettings(components=components, hidden=hidden, epochs=epochs, seed=seed)
         )
+        contents = merged(kept, contents) if kept is not None else contents
+        alone = sorted(set(contents.get("black", {})) - set(contents["fingers"]))
+        if alone:
+            raise PianohandError(
+                f"{data} presses finger {alone[0]} on black keys only: collect white keys too, "
+                "or give --base MODEL to keep a model's white-key networks"
+            )
         trained = time.perf_counter() - t0
         if calibrate:
             with _progress() as bar:
@@ -519,6 +535,7 @@ def train_mdn(
     table = Table(title=f"press models (trained in {trained:.1f} s, {time.perf_counter() - t0:.1f} s in all)")
     for col in (
         "finger",
+        "keys",
         "rows",
         "sounded",
         "velocity range",
@@ -533,6 +550,7 @@ def train_mdn(
     for m in metrics:
         table.add_row(
             m.finger,
+            "black" if m.black else "white",
             str(m.rows),
             str(m.sounded),
             f"{m.velocity_range[0]}-{m.velocity_range[1]}",

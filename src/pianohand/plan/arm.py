@@ -20,8 +20,9 @@ RELEASE_SLACK of the finger alone's release delay. The stroke's press delay is t
 Once the notes have their times, a stroke is kept only where it has the hand to itself
 (:meth:`Strokes.keep`): within MARGIN of it no other note of the hand presses, sounds or
 lifts, the hand does not move from STROKE_SETTLE before it (rehearsed, it stood still; its
-chord's move into it ends that early), and the note is held until the stroke is over. Elsewhere the finger plays alone, its press starting
-as late as the finger alone needs.
+chord's move into it ends that early), and the note is held until the stroke is over; its finger presses again no sooner than
+STROKE_CLEAR after its note-off. Elsewhere the finger plays alone, its press
+starting as late as the finger alone needs.
 """
 
 from __future__ import annotations
@@ -50,6 +51,11 @@ GAIN = 3  # velocity steps a stroke must add over the finger alone to be used
 #: benchmark, velocities 30-90, 3 steps rehearsed strokes for 3.6 ms per note and kept one).
 LOUDER = 10
 EARLIER = 0.03  # s a stroke's press may start before the finger alone's (measured 15-25 ms)
+#: s from a stroked note's note-off to its finger's next press: in a performance a stroked
+#: D4 (velocity 110) came up 154 ms late, the finger's next press 209 ms after the note-off
+#: found it still on its key, slid off the key's front and jammed there, holding the key
+#: down for 6.5 s.
+STROKE_CLEAR = 0.3
 
 
 @dataclass(frozen=True)
@@ -150,7 +156,7 @@ class Strokes:
             peak = fastest(p.press_start, p.params)
             end, landed = stroke.busy(peak)[1], peak + 0.5 * stroke.fall
             alone = self._alone[p.params]
-            if p.lift_start >= end and free.around(i, p.press_start, landed):
+            if p.lift_start >= end and free.around(i, p.press_start, landed) and free.clear(i, p.offset):
                 done.append(_adjustment(p, alone))
             else:
                 out[i] = replace(p, params=alone, press_start=p.onset - self.rehearser.model.expected_delay(alone))
@@ -165,6 +171,11 @@ class _Free:
 
     def __init__(self, planned: list[PlannedNote], chords: list[Chord], lift_time: float):
         self.notes = _Spans([(p.press_start, p.lift_start + lift_time) for p in planned])
+        self.planned = planned
+        starts: dict[int, list[float]] = {}
+        for p in planned:
+            starts.setdefault(p.note.finger, []).append(p.press_start)
+        self.presses = {f: np.sort(s) for f, s in starts.items()}  # finger -> its presses' starts
         # The least each note holds the hand: it sounds MIN_HOLD, lifts and recovers (a
         # later chord's move may release it that early).
         params = [p.params for p in planned]
@@ -181,6 +192,13 @@ class _Free:
         return not self.notes.overlaps(start - MARGIN, hi, skip=i) and not self.moves.overlaps(
             start - STROKE_SETTLE, hi
         )
+
+    def clear(self, i: int, offset: float) -> bool:
+        """Whether the ``i``-th note's finger presses again no sooner than STROKE_CLEAR
+        after its ``offset``."""
+        starts = self.presses[self.planned[i].note.finger]
+        later = starts[starts > self.planned[i].press_start + 1e-9]
+        return not (later.size and later[0] < offset + STROKE_CLEAR)
 
     def earlier(self, i: int, chord: int, start: float, end: float) -> bool:
         """:meth:`around`, with the move into ``chord`` (if any) made to end STROKE_SETTLE

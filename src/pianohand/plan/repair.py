@@ -158,10 +158,10 @@ class Repairs:
         self, pose: np.ndarray, note: Note, params: PressParams, at_note_on: tuple[float, ...]
     ) -> tuple[float, ...]:
         """The hold reference for ``note`` pressed from ``pose``, as calibration makes it
-        (where the press actuators were at the note-on, HOLD_PUSH further along the
-        press), in the convention of :class:`PressParams` (relative to the finger's own
+        (where the press actuators were at the note-on, the press's hold push further along
+        the press), in the convention of :class:`PressParams` (relative to the finger's own
         press pose, which the reference shifts back onto ``pose``)."""
         press = self.chooser.press(pose, note, params)
         base, own = actuators_of(press.hover), actuators_of(press.own)
-        held = hold_reference(np.asarray(at_note_on), base, actuators_of(press.goal))
+        held = hold_reference(np.asarray(at_note_on), base, actuators_of(press.goal), params.hold_push)
         return tuple(float(x) for x in held - base + own)

@@ -14,13 +14,15 @@ interpolation alone.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
 from pianohand.hand.fingers import REFERENCE_KEYS, parse_finger
+from pianohand.keyboard.notes import is_black
 from pianohand.press.collect import CollectSettings, PressAttempt, Presser, hover_settings
 from pianohand.press.model import PressModel
-from pianohand.press.profile import LIFT_TIME
+from pianohand.press.profile import HOLD_PUSHES, LIFT_TIME
 from pianohand.scene import build_scene
 
 HOLD = 0.6  # s a calibrated press holds its key before the lift (it must stay down)
@@ -44,8 +46,9 @@ def calibrate(
     progress: Callable[[], None] | None = None,
 ) -> dict:
     """Per finger: the MDN inputs tried, and for each the velocity played, the delay to
-    the note-on, the delay from the lift to the note-off (NaN: no note or not held) and
-    the hold reference of the press actuators, measured over the finger's white reference
+    the note-on, the delay from the lift to the note-off (NaN: no note or not held), the
+    hold reference of the press actuators and the push it needed (the first of
+    HOLD_PUSHES that keeps the key down through every hold), measured over the finger's white reference
     key (``fingers``) and over its black one (``black``); and the release after each of
     ``settings.short_holds`` (NaN: the key did not stay down). Returned as plain lists for
     the model file."""
@@ -73,19 +76,26 @@ def _measure(
     progress: Callable[[], None] | None,
 ) -> dict:
     """One finger's calibrated presses over ``key``, every ``settings.step`` MDN inputs."""
-    lo, hi = model.velocity_range(code, calibrated=False)
+    black = is_black(key)
+    lo, hi = model.velocity_range(code, calibrated=False, black=black)
     inputs = list(range(lo, hi + 1, settings.step))
     if inputs[-1] != hi:
         inputs.append(hi)
-    rows = {"input": [], "played": [], "delay": [], "release": [], "hold": [], "release_short": []}
+    rows = {"input": [], "played": [], "delay": [], "release": [], "hold": [], "release_short": [], "push": []}
     for v in inputs:
-        p = model.press_params(code, v, calibrated=False)
+        p = model.press_params(code, v, calibrated=False, black=black)
         attempt = PressAttempt(0, code, key, p.j2, p.j3, p.j4, p.time_from_start)
         first = presser.press(attempt)
-        a, release, held_at = presser.press_cycle(attempt, settings.hold, settings.lift_time, first)
-        rows["release_short"].append(
-            [float(presser.press_cycle(attempt, h, settings.lift_time, first)[1]) for h in settings.short_holds]
-        )
+        # The gentlest hold that keeps the key down through the long hold and the short ones.
+        for push in HOLD_PUSHES:
+            a, release, held_at = presser.press_cycle(attempt, settings.hold, settings.lift_time, first, push)
+            short = [
+                float(presser.press_cycle(attempt, h, settings.lift_time, first, push)[1]) for h in settings.short_holds
+            ]
+            if first.velocity == 0 or (a.velocity > 0 and all(math.isfinite(r) for r in short)):
+                break
+        rows["release_short"].append(short)
+        rows["push"].append(float(push))
         rows["input"].append(int(v))
         rows["played"].append(int(a.velocity))
         rows["delay"].append(float(a.duration_to_signal))

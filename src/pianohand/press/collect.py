@@ -34,7 +34,15 @@ from pianohand.fileio import read_text
 from pianohand.hand.fingers import REFERENCE_KEYS, Finger, parse_finger
 from pianohand.ik import HandIK, HoverSpec
 from pianohand.ik.poses import PressPoses
-from pianohand.press.profile import FREEZE_AFTER, HOLD_EASE, ease_phase, hold_reference, lift_phase, press_phase
+from pianohand.press.profile import (
+    FREEZE_AFTER,
+    HOLD_EASE,
+    HOLD_PUSH,
+    ease_phase,
+    hold_reference,
+    lift_phase,
+    press_phase,
+)
 from pianohand.scene import Scene, build_scene
 from pianohand.sim import Simulator
 from pianohand.values import integer
@@ -201,11 +209,16 @@ class Presser:
         return times, ctrl
 
     def press_cycle(
-        self, attempt: PressAttempt, hold: float, lift: float, first: PressAttempt | None = None
+        self,
+        attempt: PressAttempt,
+        hold: float,
+        lift: float,
+        first: PressAttempt | None = None,
+        push: float = HOLD_PUSH,
     ) -> tuple[PressAttempt, float, np.ndarray]:
         """Press, hold, lift — as a performance plays a note. The press runs as in
         :meth:`press` until its note-on (found by a first :meth:`press`); the reference
-        then eases in HOLD_EASE s to where the press joints are, pushed HOLD_PUSH further
+        then eases in HOLD_EASE s to where the press joints are, pushed ``push`` rad further
         along the press — a gentle hold, for a deep reference would slide the fingertip
         along the key and off its front —, holds ``hold`` s, and lifts back to the hover
         pose along the quintic in ``lift`` s. Returns the attempt (velocity and delay
@@ -223,7 +236,7 @@ class Presser:
         stop = min(first.duration_to_signal + FREEZE_AFTER, T)
         times, ctrl = self._reference(ctrl0, acts, stop, lambda t: press_phase(t, T, hover, goal))
         events = list(sim.track(times, ctrl).events)
-        held_at = hold_reference(self.data.actuator_length[acts], hover, goal)
+        held_at = hold_reference(self.data.actuator_length[acts], hover, goal, push)
         stopped = ctrl[-1, acts]
         times, ctrl = self._reference(ctrl0, acts, HOLD_EASE, lambda t: ease_phase(t, hover, stopped, held_at))
         events += sim.track(times, ctrl, duration=HOLD_EASE + hold).events

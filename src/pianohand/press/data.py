@@ -37,9 +37,10 @@ class PressData:
     def __len__(self) -> int:
         return int(self.velocity.size)
 
-    def params(self, finger: str) -> np.ndarray:
-        """Press parameters of ``finger``'s rows: (J2, J3, time) or, for the thumb, (J4, time)."""
-        m = self.finger == finger
+    def params(self, finger: str, rows: np.ndarray | None = None) -> np.ndarray:
+        """Press parameters of ``finger``'s rows (of ``rows``, a mask, when given): (J2, J3,
+        time) or, for the thumb, (J4, time)."""
+        m = self.finger == finger if rows is None else rows & (self.finger == finger)
         if parse_finger(finger).is_thumb:
             return np.stack([self.j4[m], self.time_from_start[m]], axis=1)
         return np.stack([self.j2[m], self.j3[m], self.time_from_start[m]], axis=1)

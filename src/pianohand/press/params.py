@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pianohand.press.profile import HOLD_PUSH
+
 
 @dataclass(frozen=True)
 class PressParams:
@@ -32,6 +34,8 @@ class PressParams:
     # and s from the press's start to the fall's fastest moment.
     arm: float = 0.0
     arm_at: float = 0.0
+    black: bool = False  # made for a black key (its networks, where the model has them)
+    hold_push: float = HOLD_PUSH  # rad the hold reference lies beyond the note-on's joints (the calibration's)
 
     def release_delay_after(self, hold: float) -> float:
         """The release delay after the key was held ``hold`` s: the calibration's release

@@ -21,15 +21,18 @@ from pianohand.motion.quintic import smoothstep5
 FREEZE_AFTER = 0.0  # s after the note-on that a played press's reference stops (later: it slides off)
 HOLD_EASE = 0.03  # s from the stopped press reference to the hold reference
 HOLD_PUSH = 0.1  # rad the hold reference lies beyond the press joints' position at the note-on
+#: The pushes a calibration tries, in order, until the key stays down through its holds:
+#: the thumb lets a black key rise within 0.15 s at 0.1 rad, and holds it at 0.2.
+HOLD_PUSHES = (HOLD_PUSH, 0.2)
 LIFT_TIME = 0.08  # s from the held reference back to the hover pose
 
 
-def hold_reference(at_note_on: np.ndarray, hover: np.ndarray, goal: np.ndarray) -> np.ndarray:
+def hold_reference(at_note_on: np.ndarray, hover: np.ndarray, goal: np.ndarray, push: float = HOLD_PUSH) -> np.ndarray:
     """Press-actuator reference that holds a key down gently: where the joints were at the
-    note-on, HOLD_PUSH further along the press direction (hover → goal)."""
+    note-on, ``push`` rad further along the press direction (hover → goal)."""
     direction = np.asarray(goal, dtype=float) - np.asarray(hover, dtype=float)
     norm = float(np.linalg.norm(direction))
-    return np.asarray(at_note_on, dtype=float) + (HOLD_PUSH * direction / norm if norm > 0 else 0.0)
+    return np.asarray(at_note_on, dtype=float) + (push * direction / norm if norm > 0 else 0.0)
 
 
 def press_phase(since_start: np.ndarray, duration: float, hover: np.ndarray, goal: np.ndarray) -> np.ndarray:
