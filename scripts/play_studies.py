@@ -7,7 +7,11 @@ each on the keys `pianohand play` simulates for it (`keyboard_for`):
   study at their tempi (chords rehearsed when off their press poses), with
   the legato overlaps and the staccato releases measured against the score;
 * the D4-E4 trill with fingers 2 and 3: the shortest inter-onset interval at which F1
-  stays >= 0.95 (planned strictly, so the interval is the one asked for).
+  stays >= 0.95 (planned strictly, so the interval is the one asked for);
+* a C-major scale over two octaves (C4-C6 and back) in sixteenths at 120 BPM, fingered by
+  the planner: as written, slowed only where the hand needs it, and the highest uniform
+  tempo at which F1 stays 1.0, with the fingering it chose (how often the thumb passes
+  under or a finger crosses over it).
 
 Usage: python scripts/play_studies.py
 """
@@ -23,10 +27,43 @@ from pianohand.evaluation import evaluate
 from pianohand.performance import keyboard_for
 from pianohand.plan import Planner, TempoError
 from pianohand.scene import build_scene
-from pianohand.score import load_score
+from pianohand.score import Note, Score, load_score
 from pianohand.sim import simulate
 
 SONGS = Path(__file__).resolve().parents[1] / "assets" / "songs"
+WHITE = (0, 2, 4, 5, 7, 9, 11)
+
+
+def two_octave_scale(bpm: float = 120.0) -> Score:
+    """C4-C6 and back in sixteenth notes, each held 90 % of its length, velocity 64."""
+    up = [60 + 12 * (i // 7) + WHITE[i % 7] for i in range(15)]
+    step = 60.0 / bpm / 4
+    notes = [Note(i * step, (i + 0.9) * step, p, 64) for i, p in enumerate(up + up[-2::-1])]
+    return Score(tuple(notes), name="two-octave C-major scale", tempi=(bpm,))
+
+
+def crossings(plan) -> tuple[int, int, int]:
+    """Between consecutive notes: (the thumb passing under finger 3 or 4 going up, finger 3
+    or 4 crossing over the thumb going down, the little finger's neighbour jumps: 5 to the
+    thumb going up or the thumb to 5 going down, where the hand shifts by a whole position)."""
+    under = over = shifts = 0
+    for a, b in zip(plan.notes, plan.notes[1:]):
+        up, f, g = b.note.pitch > a.note.pitch, a.note.finger, b.note.finger
+        under += up and f in (3, 4) and g == 1
+        over += not up and f == 1 and g in (3, 4)
+        shifts += (up and f == 5 and g == 1) or (not up and f == 1 and g == 5)
+    return under, over, shifts
+
+
+def highest(planner, score, start: float) -> tuple[float, object, object, object]:
+    """The highest uniform tempo, from ``start`` down in 5 BPM steps, at which F1 is 1.0."""
+    bpm = start
+    while bpm > 20:
+        plan, rec, r = run(planner, score, tempo=bpm, uniform=True)
+        if r.note_f1_50ms.f1 == 1.0:
+            break
+        bpm -= 5.0
+    return bpm, plan, rec, r
 
 
 def run(planner, score, **kw):
@@ -59,12 +96,7 @@ def main() -> None:
     plan, rec, r = run(planner, ame)
     line("Alle meine Entchen (score tempo)", plan, r)
     fastest = planner.plan(ame, tempo="max")
-    bpm = fastest.played_tempo
-    while bpm > 20:
-        plan, rec, r = run(planner, ame, tempo=bpm, uniform=True)
-        if r.note_f1_50ms.f1 == 1.0:
-            break
-        bpm -= 5.0
+    bpm, plan, rec, r = highest(planner, ame, fastest.played_tempo)
     line(f"Alle meine Entchen at {bpm:.1f} BPM", plan, r)
     print(
         f"  highest tempo with F1 = 1.0: {bpm:.1f} BPM (the hand's fastest plan: {fastest.played_tempo:.1f} BPM; "
@@ -116,6 +148,22 @@ def main() -> None:
         else:
             break
     print(f"  shortest trill interval with F1 >= 0.95: {best * 1e3 if best else float('nan'):.0f} ms (thesis ~300 ms)")
+
+    scale = two_octave_scale()
+    planner = planner_for(scale)
+    plan, rec, r = run(planner, scale)
+    line("two-octave scale, sixteenths", plan, r)
+    plan_tempo, scale_f1 = plan.played_tempo, r.note_f1_50ms.f1
+    under, over, shifts = crossings(plan)
+    fingers = "".join(str(p.note.finger) for p in plan.notes)
+    print(f"  fingering {fingers}: thumb under {under}, over the thumb {over}, whole-position shifts {shifts}")
+    fastest = planner.plan(scale, tempo="max")
+    bpm, plan, rec, r = highest(planner, scale, fastest.played_tempo)
+    line(f"two-octave scale at {bpm:.1f} BPM", plan, r)
+    print(
+        f"  as written it plays at {plan_tempo:.1f} BPM on average with F1 {scale_f1:.3f} "
+        f"({plan_tempo / 15:.1f} notes/s; goal 120 BPM, 8 notes/s); uniformly at most {bpm:.1f} BPM with F1 = 1.0"
+    )
 
 
 if __name__ == "__main__":
