@@ -28,6 +28,8 @@ from pianohand.press.params import PressParams
 from pianohand.press.profile import HOLD_PUSH
 from pianohand.press.train import FingerMetrics, TrainSettings, train
 
+SHORTEST_PRESS = 0.02  # s: a guard for data without a time range (a collection's own range clamps first)
+
 
 class PressModel:
     """Press parameters for a target velocity, and the delay until a press sounds."""
@@ -145,7 +147,7 @@ class PressModel:
                 lo_hi = [float(x) for x in head.get(key, "").split(",") if x.strip()]
                 if len(lo_hi) == 2:
                     p[name] = min(max(p[name], lo_hi[0]), lo_hi[1])
-        p["time_from_start"] = max(p["time_from_start"], 0.05)
+        p["time_from_start"] = max(p["time_from_start"], SHORTEST_PRESS)
         return p
 
     def press_params(self, finger, velocity: float, calibrated: bool = True, black: bool = False) -> PressParams:
