@@ -26,6 +26,8 @@ for file in "$data" "$black_data"; do
       --keys C#4,D#4,F#4,G#4 $resume
   fi
 done
-# The white-key networks, then the black-key ones beside them (calibrated together).
-pianohand train-mdn "$data" --out "$model" --seed 2019 --no-calibrate
-pianohand train-mdn "$black_data" --base "$model" --out "$model" --seed 2019
+# The white-key networks, then the black-key ones beside them (calibrated together); the
+# shipped file is written only by the last step.
+white_model="$(dirname "$data")/press_builtin_white.pt"
+pianohand train-mdn "$data" --out "$white_model" --seed 2019 --no-calibrate
+pianohand train-mdn "$black_data" --base "$white_model" --out "$model" --seed 2019
