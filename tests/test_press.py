@@ -113,6 +113,9 @@ def test_black_key_networks_are_trained_merged_and_used_for_black_keys(trained, 
     deep, _ = train(load_press_data(other), TrainSettings(epochs=5, hidden=8, seed=1))
     with pytest.raises(ConfigError, match="black_depth"):
         merged(white, deep)
+    r = runner.invoke(app, ["train-mdn", str(other), "--out", str(tmp_path / "d.pt"), "--base", str(path)])
+    assert r.exit_code == 2 and "black_depth" in r.output and "Traceback" not in r.output
+    assert not (tmp_path / "d.pt").exists()
     r = runner.invoke(app, ["train-mdn", str(black_csv), "--out", str(tmp_path / "b.pt"), "--epochs", "5"])
     assert r.exit_code == 2 and "on black keys only" in r.output and "Traceback" not in r.output
     out = tmp_path / "both.pt"

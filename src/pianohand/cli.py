@@ -40,7 +40,7 @@ from pianohand.press.collect import collect as run_collect
 from pianohand.press.data import load_press_data
 from pianohand.press.format import save
 from pianohand.press.model import PressModel
-from pianohand.press.train import TrainSettings, merged, train
+from pianohand.press.train import TrainSettings, check_alike, merged, train
 from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
 from pianohand.scene import build_scene
 from pianohand.version import __version__
@@ -512,6 +512,8 @@ def train_mdn(
                 "collect data with this hand or pass --hand"
             )
         kept = PressModel.load(base, hand=hand).contents if base else None
+        if kept is not None:
+            check_alike(kept, pressed.header)  # before the minutes of training, not after
         contents, metrics = train(
             pressed, TrainSettings(components=components, hidden=hidden, epochs=epochs, seed=seed)
         )

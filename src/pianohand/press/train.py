@@ -243,18 +243,26 @@ def _train_one(
     return entry, metrics
 
 
-def merged(base: dict, new: dict) -> dict:
-    """``base`` (a model file's contents) with the networks ``new`` trained put in place of
-    its own for the same finger and colour; its calibration dropped (calibrate again). A
-    ConfigError unless both were collected alike (:data:`SHARED`) for one hand and keys."""
-    a, b = base.get("data_header", {}), new.get("data_header", {})
-    differ = [k for k in SHARED if a.get(k) != b.get(k)]
+def check_alike(base: dict, header: dict) -> None:
+    """A ConfigError unless a collection with settings ``header`` was collected as the data
+    of ``base`` (a model file's contents) were (:data:`SHARED`), so that its networks may be
+    merged into it: checked before training, and again by :func:`merged`."""
+    a = base.get("data_header", {})
+    differ = [k for k in SHARED if a.get(k) != header.get(k)]
     if differ:
         k = differ[0]
         raise ConfigError(
-            f"the base model's data was collected with {k} {a.get(k)!r}, the new data with {b.get(k)!r}: "
+            f"the base model's data was collected with {k} {a.get(k)!r}, the new data with {header.get(k)!r}: "
             "collect with the same settings"
         )
+
+
+def merged(base: dict, new: dict) -> dict:
+    """``base`` (a model file's contents) with the networks ``new`` trained put in place of
+    its own for the same finger and colour; its calibration dropped (calibrate again). A
+    ConfigError unless both were collected alike (:func:`check_alike`) for one hand and keys."""
+    b = new.get("data_header", {})
+    check_alike(base, b)
     if base.get("key_model") != new.get("key_model") or base.get("hand") != new.get("hand"):
         raise ConfigError("the base model was made for another hand or other keys: train on data of this one")
     out = {k: v for k, v in base.items() if k not in ("calibration", "contents_sha256", "weights_sha256")}
