@@ -296,3 +296,21 @@ def test_the_thumb_holds_a_black_key_with_the_firmer_push_its_calibration_found(
     firm, release, _ = presser.press_cycle(attempt, 0.6, 0.08, first, HOLD_PUSHES[1])
     assert gentle.velocity == 0  # the key rose under the thumb while it was held
     assert firm.velocity == first.velocity and 0.0 < release < 0.1
+
+
+def test_a_presser_given_a_pose_presses_from_it_for_every_attempt():
+    """The same press from the finger's press pose given explicitly plays what it plays by
+    default; from the pose raised 3 cm it does not reach the key."""
+    model = PressModel.default()
+    settings = CollectSettings(**hover_settings(model.contents["data_header"]))
+    scene = build_scene(keyboard="53-72")
+    own = Presser(scene, settings)
+    p = model.press_params("rf", 60)
+    attempt = PressAttempt(0, "rf", 65, p.j2, p.j3, p.j4, p.time_from_start)
+    pose = own.poses.pose("rf", 65)
+    given = Presser(scene, settings, pose=pose).press(attempt)
+    assert given.velocity == own.press(attempt).velocity and abs(given.velocity - 60) <= 3
+    z = own.ik.joint_names.index(scene.hand.mount_joints[2])
+    raised = pose.copy()
+    raised[z] += 0.03
+    assert Presser(scene, settings, pose=raised).press(attempt).velocity == 0

@@ -152,10 +152,13 @@ def draw(settings: CollectSettings, attempt: int) -> PressAttempt:
 
 @dataclass
 class Presser:
-    """Runs press attempts in one scene, from cached hover states."""
+    """Runs press attempts in one scene, from cached hover states: each finger's press pose
+    over the attempt's key, or — ``pose`` given — that one hover pose for every attempt
+    (e.g. a hand position's, to measure what presses from it play)."""
 
     scene: Scene
     settings: "CollectSettings" = field(default_factory=lambda: CollectSettings())
+    pose: np.ndarray | None = None
     _states: dict = field(default_factory=dict, init=False)
 
     def __post_init__(self) -> None:
@@ -167,7 +170,7 @@ class Presser:
     def hover_state(self, finger: Finger, key: int) -> tuple[np.ndarray, np.ndarray]:
         """Physics state and holding controls with ``finger`` hovering over ``key`` at rest."""
         if (finger, key) not in self._states:
-            q = self.poses.pose(finger, key)
+            q = self.poses.pose(finger, key) if self.pose is None else np.array(self.pose, dtype=float)
             d = self.scene.make_data()
             self.ik.to_scene_qpos(q, d)
             mujoco.mj_forward(self.scene.model, d)
