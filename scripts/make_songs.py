@@ -9,7 +9,11 @@ study fixes its fingers):
 * trill.mid (+ trill.txt: fingers 2 and 3) — D4-E4, 36 notes, eighths at 80 BPM;
 * legato_staccato.mid — D4-G4 legato (each note overlapping the next by 40 ms), then
   G4-D4 staccato (each note held a third of its value), 90 BPM, fingers 2-5
-  (legato_staccato.txt).
+  (legato_staccato.txt);
+* two_hands.mid — the Minuet in G of the Notebook for Anna Magdalena Bach (attributed to
+  Christian Petzold, public domain), bars 1-8: its melody in a right-hand track, a bass
+  line of one note a bar (the harmony's roots, written here) in a left-hand track,
+  BPM in TWO_HANDS_BPM.
 
 Usage: python scripts/make_songs.py [--out assets/songs]
 """
@@ -25,13 +29,16 @@ from pianohand.fileio import atomic_open
 from pianohand.keyboard.notes import note_name
 
 C4, D4, E4, F4, G4, A4, B4, C5, D5 = 60, 62, 64, 65, 67, 69, 71, 72, 74
+TWO_HANDS_BPM = 100.0
 
 
-def _song(notes: list[tuple[float, float, int, int]], bpm: float) -> pretty_midi.PrettyMIDI:
+def _song(notes: list[tuple[float, float, int, int]], bpm: float, tracks: dict | None = None) -> pretty_midi.PrettyMIDI:
+    """One piano track of ``notes``, or — ``tracks`` {name: notes} — one track each."""
     pm = pretty_midi.PrettyMIDI(initial_tempo=bpm)
-    piano = pretty_midi.Instrument(program=0, name="piano")
-    piano.notes = [pretty_midi.Note(velocity=v, pitch=p, start=on, end=off) for on, off, p, v in notes]
-    pm.instruments.append(piano)
+    for name, mine in (tracks or {"piano": notes}).items():
+        piano = pretty_midi.Instrument(program=0, name=name)
+        piano.notes = [pretty_midi.Note(velocity=v, pitch=p, start=on, end=off) for on, off, p, v in mine]
+        pm.instruments.append(piano)
     return pm
 
 
@@ -116,6 +123,23 @@ def legato_staccato() -> tuple[list, float]:
     return out, 90.0
 
 
+def two_hands() -> tuple[dict, float]:
+    """The minuet's melody (right hand) over a bass of the bars' roots (left hand)."""
+    fs5, e5, g5 = 78, 76, 79
+    fs4 = 66
+    e, q, dh = 0.5, 1.0, 3.0
+    melody = (
+        [(D5, q), (G4, e), (A4, e), (B4, e), (C5, e), (D5, q), (G4, q), (G4, q)]
+        + [(e5, q), (C5, e), (D5, e), (e5, e), (fs5, e), (g5, q), (G4, q), (G4, q)]
+        + [(C5, q), (D5, e), (C5, e), (B4, e), (A4, e), (B4, q), (C5, e), (B4, e), (A4, e), (G4, e)]
+        + [(fs4, q), (G4, e), (A4, e), (B4, e), (G4, e), (A4, dh)]
+    )
+    g2, a2, b2, c3, d3, d2 = 43, 45, 47, 48, 50, 38
+    bass = [(p, dh) for p in (g2, b2, c3, b2, a2, g2, d3, d2)]
+    bpm = TWO_HANDS_BPM
+    return {"Right hand": _sequence(melody, bpm, 72), "Left hand": _sequence(bass, bpm, 56, hold=0.95)}, bpm
+
+
 FINGERS = {
     "trill": lambda notes: [2 if p == D4 else 3 for _, _, p, _ in notes],
     "legato_staccato": lambda notes: [{D4: 2, E4: 3, F4: 4, G4: 5}[p] for _, _, p, _ in notes],
@@ -127,6 +151,7 @@ SONGS = {
     "triads": triads,
     "trill": trill,
     "legato_staccato": legato_staccato,
+    "two_hands": two_hands,
 }
 
 
@@ -145,8 +170,10 @@ def main() -> None:
     out = Path(args.out)
     for name, make in SONGS.items():
         notes, bpm = make()
+        tracks = notes if isinstance(notes, dict) else None
+        notes = [n for track in tracks.values() for n in track] if tracks else notes
         with atomic_open(out / f"{name}.mid", "wb") as fh:
-            _song(notes, bpm).write(fh)
+            _song(notes, bpm, tracks).write(fh)
         if name in FINGERS:
             write_fingering(out / f"{name}.txt", notes, FINGERS[name](notes))
         print(f"{out / name}.mid: {len(notes)} notes at {bpm:g} BPM")

@@ -9,7 +9,8 @@ factor and the wall time of the whole play; then the means. A file that cannot b
 gets its one-line error.
 
 Usage: python scripts/play_repertoire.py [FOLDER ...] [--tempo score|max|BPM] [--uniform]
-[--practice RUNS] (default: ../shared/repertoire/one-hand beside the project; 3 runs).
+[--practice RUNS] [--hands auto|both|right|left] (default: ../shared/repertoire/one-hand
+beside the project; 3 runs; the hands as `pianohand play` chooses them).
 """
 
 from __future__ import annotations
@@ -89,8 +90,9 @@ def main() -> None:
     ap.add_argument("--tempo", default="score")
     ap.add_argument("--uniform", action="store_true", help="the thesis' uniform scaling")
     ap.add_argument("--practice", type=int, default=RUNS, help="runs of practice (1: play once)")
+    ap.add_argument("--hands", default="auto", help="auto, both, right or left (as pianohand play --hands)")
     args = ap.parse_args()
-    options = PlayOptions(tempo=args.tempo, uniform=args.uniform, practice=args.practice)
+    options = PlayOptions(tempo=args.tempo, uniform=args.uniform, practice=args.practice, hands=args.hands)
     files = sorted(f for folder in args.folders for f in folder.glob("*.mid"))
     if not files:
         raise SystemExit(f"no MIDI files in {', '.join(map(str, args.folders))}: pass a folder of .mid files")

@@ -1,13 +1,16 @@
 """Real music and awkward input never reach a traceback (pianohand.performance.play).
 
 Every file of ``../shared/repertoire`` (real pieces from the music21 corpus, one- and
-two-hand) is played by the one hand, unrehearsed to keep the suite short: each plays, or
-stops with one clear line. Edge cases of MIDI input play cleanly.
+two-hand) is played as `pianohand play` chooses its hands (the melodies by one hand, the
+piano music by two), unrehearsed and the two-hand pieces cut to their first TWO_HAND_SECONDS
+to keep the suite short: each plays, or stops with one clear line. Edge cases of MIDI
+input play cleanly.
 """
 
 from pathlib import Path
 
 import mido
+import pretty_midi
 import pytest
 
 from pianohand.errors import PianohandError
@@ -20,6 +23,19 @@ from pianohand.sim import simulate
 
 REPERTOIRE = Path(__file__).resolve().parents[2] / "shared" / "repertoire"
 PIECES = sorted(REPERTOIRE.glob("*/*.mid"))
+TWO_HAND_SECONDS = 8.0
+
+
+def _opening(piece: Path, folder: Path) -> Path:
+    """``piece``'s notes that begin in its first TWO_HAND_SECONDS, each track kept."""
+    pm = pretty_midi.PrettyMIDI(str(piece))
+    for inst in pm.instruments:
+        inst.notes = [n for n in inst.notes if n.start < TWO_HAND_SECONDS]
+        inst.control_changes = [c for c in inst.control_changes if c.time < TWO_HAND_SECONDS]
+    pm.instruments = [i for i in pm.instruments if i.notes]
+    path = folder / piece.name
+    pm.write(str(path))
+    return path
 
 
 def _write(path: Path, events: list[tuple[int, mido.Message]], ticks_per_beat: int = 480) -> Path:
@@ -82,8 +98,9 @@ def test_notes_shorter_than_a_key_repeats_are_one_strike_each_chord(tmp_path):
 def test_every_piece_of_the_repertoire_plays_or_says_why(tmp_path):
     played = {}
     for i, piece in enumerate(PIECES):
+        song = piece if piece.parent.name == "one-hand" else _opening(piece, tmp_path)
         try:
-            perf = play(piece, tmp_path / str(i), PlayOptions(rehearse=False, practice=1))
+            perf = play(song, tmp_path / str(i), PlayOptions(rehearse=False, practice=1))
         except PianohandError as exc:  # a clear one-line error is allowed; a traceback is not
             assert "\n" not in str(exc) and str(exc)
             continue
@@ -95,6 +112,9 @@ def test_every_piece_of_the_repertoire_plays_or_says_why(tmp_path):
     one_hand = [p.stem for p in PIECES if p.parent.name == "one-hand"]
     assert set(one_hand) <= set(played)  # every melody plays
     assert min(played[p].note_f1_50ms.f1 for p in one_hand) >= 0.9
+    two_hand = [p.stem for p in PIECES if p.parent.name == "two-hand"]
+    assert set(two_hand) <= set(played)  # every piano piece plays, by two hands
+    assert all(set(played[p].by_hand) == {"left", "right"} for p in two_hand)
 
 
 def test_a_note_silent_under_a_held_voice_is_played_with_the_voice_released():

@@ -97,13 +97,17 @@ def test_instability_is_reported_with_its_time():
 
 
 @pytest.mark.menagerie
-def test_builtin_and_menagerie_fingertips_agree(menagerie):
-    a = build_scene(keyboard="pc-200", hand="builtin")
-    b = build_scene(keyboard="pc-200", hand="menagerie", menagerie_root=menagerie)
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_builtin_and_menagerie_fingertips_agree(menagerie, side):
+    """The built-in hands (the left one generated as the right one's mirror image) put
+    every fingertip where the Menagerie's right_hand.xml and left_hand.xml do."""
+    a = build_scene(keyboard="pc-200", hand="builtin", side=side)
+    b = build_scene(keyboard="pc-200", hand="menagerie", menagerie_root=menagerie, side=side)
     da, db = mujoco.MjData(a.model), mujoco.MjData(b.model)
     rng = np.random.default_rng(0)
-    hand_joints = [n for n in a.joint_names if n.startswith("rh_") and "mount" not in n]
-    assert sorted(hand_joints) == sorted(n for n in b.joint_names if n.startswith("rh_") and "mount" not in n)
+    prefix = a.hand.prefix
+    hand_joints = [n for n in a.joint_names if n.startswith(prefix) and "mount" not in n]
+    assert sorted(hand_joints) == sorted(n for n in b.joint_names if n.startswith(prefix) and "mount" not in n)
     worst = 0.0
     for _ in range(50):
         for name in hand_joints + list(a.hand.mount_joints):

@@ -11,7 +11,7 @@ from pianohand.version import __version__
 LAZY = {
     **dict.fromkeys(("Scene", "KeyboardPose", "build_scene"), "pianohand.scene"),
     **dict.fromkeys(("Simulator", "Recording", "simulate"), "pianohand.sim"),
-    **dict.fromkeys(("Plan", "Planner", "plan_performance"), "pianohand.plan"),
+    **dict.fromkeys(("Plan", "Planner", "TwoHandPlanner", "plan_performance"), "pianohand.plan"),
     **dict.fromkeys(("evaluate", "Report"), "pianohand.evaluation"),
     **dict.fromkeys(("PressModel",), "pianohand.press.model"),
     **dict.fromkeys(("play", "PlayOptions"), "pianohand.performance"),
@@ -46,6 +46,7 @@ __all__ = [
     "Score",
     "SimulationError",
     "Simulator",
+    "TwoHandPlanner",
     "VelocityCurve",
     "VelocitySensing",
     "__version__",

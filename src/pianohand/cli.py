@@ -309,6 +309,11 @@ def play(
     ),
     model: Optional[str] = typer.Option(None, help="Press model file (default: the shipped one for the hand)."),
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
+    hands: str = typer.Option(
+        "auto",
+        help="Which hands play: both, right or left (one hand plays what it can, the rest skipped and listed), or "
+        "auto (both where the file gives notes to both or one hand cannot hold its chords, else the right hand).",
+    ),
     keyboard: str = typer.Option(
         "auto", help="Keys to simulate: auto (the piece's range and 7 keys either side), a preset or a range."
     ),
@@ -336,6 +341,7 @@ def play(
             fingering=fingering,
             model=model,
             hand=hand,
+            hands=hands,
             keyboard=keyboard,
             force=force,
             plot=plot,
@@ -379,6 +385,14 @@ def play(
         ("tempo written / played (mean)", f"{r.written_tempo:.1f} / {r.played_tempo:.1f} BPM"),
         ("fastest uniform tempo the hand allows", f"{r.fastest_tempo:.1f} BPM"),
         ("skipped notes", ", ".join(f"{v} {k}" for k, v in r.skipped.items()) or "none"),
+        *(
+            (
+                f"{side} hand: notes played / onset median / velocity MAE",
+                f"{h['recall_50ms']:.3f} of {h['written']} / {h['onset_error_ms']['median']:.1f} ms / "
+                f"{h['velocity_mae']:.2f}",
+            )
+            for side, h in (r.by_hand.items() if len(r.by_hand) > 1 else ())
+        ),
         (
             "planning / simulation",
             f"{r.planning_seconds:.2f} s / {r.simulation_seconds:.2f} s ({r.realtime_factor:.1f}x real time)",

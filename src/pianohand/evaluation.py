@@ -58,6 +58,9 @@ class Report:
     simulation_seconds: float
     simulated_seconds: float
     matches: list = field(default_factory=list)  # (planned index, played index, onset error s, velocity error)
+    #: Per hand that played ("right", "left"): notes written and planned for it, the share of
+    #: its written notes played (±50 ms), onset error and velocity MAE over its matched notes.
+    by_hand: dict = field(default_factory=dict)
 
     @property
     def realtime_factor(self) -> float:
@@ -212,4 +215,23 @@ def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) ->
         simulation_seconds=float(recording.info.get("wall", 0.0)),
         simulated_seconds=recording.duration,
         matches=matches,
+        by_hand=_by_hand(plan, matches),
     )
+
+
+def _by_hand(plan: Plan, matches: list) -> dict:
+    """The figures of each hand (see :attr:`Report.by_hand`); notes without a hand are the right hand's."""
+    hand_of = [p.note.hand or "right" for p in plan.notes]
+    out = {}
+    for side in sorted(set(hand_of), reverse=True):
+        mine = [m for m in matches if hand_of[m[0]] == side]
+        planned = hand_of.count(side)
+        written = planned + sum(1 for k in plan.skipped if (k.note.hand or "right") == side and k.kind not in UNCOUNTED)
+        out[side] = {
+            "written": written,
+            "planned": planned,
+            "recall_50ms": len(mine) / written if written else float("nan"),
+            "onset_error_ms": _stats_ms([m[2] for m in mine]),
+            "velocity_mae": float(np.mean([abs(m[3]) for m in mine])) if mine else float("nan"),
+        }
+    return out

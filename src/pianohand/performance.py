@@ -28,10 +28,12 @@ from pianohand.keyboard.notes import is_black, note_name
 from pianohand.live import play_live
 from pianohand.outputs import Outputs
 from pianohand.plan import Plan, Planner
+from pianohand.plan.two_hands import TwoHandPlanner
 from pianohand.practice import RUNS, Practice, practise
 from pianohand.press.model import PressModel
 from pianohand.render import render_audio, render_video
 from pianohand.scene import Scene, build_scene
+from pianohand.score.hands import hands_needed
 from pianohand.score.load import load_score
 from pianohand.score.score import Score, fit_to_range
 from pianohand.sim import Recording
@@ -56,6 +58,7 @@ class PlayOptions:
     fingering: str | None = None
     model: str | None = None
     hand: str = "builtin"
+    hands: str = "auto"  # both, right or left (one hand plays what it can), auto: hands_needed
     keyboard: str = "auto"  # or a preset / range
     force: bool = False
     plot: str | None = None  # piano-roll PNG
@@ -76,15 +79,24 @@ class Performance:
     info: dict = field(default_factory=dict)
 
 
-def keyboard_for(score: Score, margin: int = KEYBOARD_MARGIN) -> str:
+HANDS = ("both", "right", "left")
+
+
+def _sides(side: str) -> tuple[str, ...]:
+    return ("right", "left") if side == "both" else (side,)
+
+
+def keyboard_for(score: Score, margin: int = KEYBOARD_MARGIN, sides: tuple[str, ...] = ("right",)) -> str:
     """The key range to simulate for ``score``: its notes and ``margin`` semitones either
-    side, and the keys the press poses are solved over (every pose of the plan is one of
-    them, slid along the keyboard), widened to white keys (a keyboard starts and ends on
-    one), within the 88 keys (keys the hand cannot come near need no simulating)."""
+    side, and the keys the press poses of the hands ``sides`` are solved over (every pose
+    of the plan is one of them, slid along the keyboard), widened to white keys (a
+    keyboard starts and ends on one), within the 88 keys (keys the hand cannot come near
+    need no simulating)."""
     pitches = [n.pitch for n in score.notes if LOWEST <= n.pitch <= HIGHEST]
     if not pitches:
         return f"{LOWEST}-{HIGHEST}"
-    first, last = reference_span()
+    spans = [reference_span(s) for s in sides]
+    first, last = min(a for a, _ in spans), max(b for _, b in spans)
     low = max(LOWEST, min(min(pitches) - margin, first))
     high = min(HIGHEST, max(max(pitches) + margin, last))
     while is_black(low):
@@ -132,10 +144,16 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tu
     )
     if options.fit:
         score = fit_to_range(score, LOWEST, HIGHEST, fit=True)
-    keyboard = keyboard_for(score) if options.keyboard == "auto" else options.keyboard
-    scene = build_scene(keyboard=keyboard, hand=options.hand)
+    side = hands_needed(score) if options.hands == "auto" else options.hands
+    if side not in HANDS:
+        raise ConfigError(f"unknown --hands {options.hands!r}: choose auto, {', '.join(HANDS)}")
+    keyboard = keyboard_for(score, sides=_sides(side)) if options.keyboard == "auto" else options.keyboard
+    scene = build_scene(keyboard=keyboard, hand=options.hand, side=side)
     model = PressModel.load(options.model, hand=options.hand) if options.model else PressModel.default(options.hand)
-    planner = Planner(scene, model, rehearse=options.rehearse)
+    if side == "both":
+        planner = TwoHandPlanner(scene, model, rehearse=options.rehearse)
+    else:  # one hand plays what it can of every note
+        planner = Planner(scene, model, rehearse=options.rehearse)
     frames = options.video_fps if options.video else (60.0 if options.view else None)
     practice = practise(
         planner,
@@ -211,6 +229,7 @@ def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions
         "pianohand": __version__,
         "keyboard": keyboard,
         "hand": options.hand,
+        "hands": sorted({p.note.hand or "right" for p in plan.notes}),
         "tempo_mode": plan.tempo_mode,
         "strict": options.strict,
         "uniform": options.uniform,

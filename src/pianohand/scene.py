@@ -6,10 +6,11 @@ centred on x = 0 with its front edge on y = 0 and its white-key tops on z = 0.
 
 from __future__ import annotations
 
+import copy
 import math
 import warnings
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import mujoco
@@ -33,6 +34,12 @@ SLEEP_TOLERANCE = 1e-5  # rad/s below which a resting key may sleep (MuJoCo: for
 #: Forearm origin (mount at zero) relative to the nominal keyboard's front-centre point:
 #: puts the hovering index fingertip about 2 cm above the white keys' front part.
 DEFAULT_MOUNT_HOME = (0.0, -0.365, 0.095)
+#: With two hands, each carriage's home lies this far to its side of DEFAULT_MOUNT_HOME (m).
+TWO_HAND_HOME_OFFSET = 0.35
+#: ... and its slide along the rail ranges this far either side of its home (m), so that
+#: either hand reaches every key of the 88 (1.22 m wide).
+TWO_HAND_RAIL = 0.95
+SIDES = ("right", "left", "both")
 
 
 @contextmanager
@@ -159,8 +166,35 @@ class Scene:
 
     @property
     def hand(self) -> MountedHand:
-        """The first (for now the only) hand."""
+        """The hand planning works on: the only one, or the one :meth:`focus` chose (the
+        right hand of two by default)."""
         return self.hands[0]
+
+    def focus(self, side: str) -> "Scene":
+        """The same scene (one model, shared) with ``side``'s hand as :attr:`hand`."""
+        mine = [h for h in self.hands if h.side == side]
+        if not mine:
+            raise ConfigError(
+                f"the scene has no {side} hand (it has {', '.join(h.side for h in self.hands)}): "
+                "build it with side='both'"
+            )
+        out = copy.copy(self)
+        out.hands = (mine[0], *(h for h in self.hands if h.side != side))
+        return out
+
+    def parked(self, qpos: np.ndarray, joints: "tuple[str, ...] | list[str]") -> np.ndarray:
+        """``qpos`` with every hand none of whose joints are among ``joints`` (a hand no
+        plan moves: the other one, while a chord of one hand is rehearsed) at the end of its
+        slide along the keyboard on its own side, out of the other hand's way."""
+        out = np.array(qpos, dtype=float)
+        moved = set(joints)
+        if len(self.hands) < 2:
+            return out
+        for h in self.hands:
+            if moved.isdisjoint(h.mount_joints):
+                lo, hi = h.mount.axis("x").range
+                out[self.qpos_adr(h.mount_joints[0])] = hi if h.side == "right" else lo
+        return out
 
     @cached_property
     def actuator_names(self) -> tuple[str, ...]:
@@ -214,15 +248,18 @@ class Scene:
 
     def actuator_map(self, joint_names: "tuple[str, ...] | list[str]") -> tuple[np.ndarray, np.ndarray]:
         """``(A, c)`` with every position servo's length ``A @ q + c`` for ``q`` the named
-        joints (the rest at their reference positions): exact for joint and fixed-tendon
+        joints (the rest at their reference positions, a hand none of them moves
+        :meth:`parked`): exact for joint and fixed-tendon
         transmissions, the only kinds the hands and mounts use. Velocity feed-forward rows
         are zero (the simulator fills them from the reference)."""
         m = self.model
         d = mujoco.MjData(m)
         adr = np.array([self.qpos_adr(n) for n in joint_names])
 
+        rest = self.parked(m.qpos0, joint_names)
+
         def lengths(q: np.ndarray) -> np.ndarray:
-            d.qpos[:] = m.qpos0
+            d.qpos[:] = rest
             d.qpos[adr] = q
             mujoco.mj_fwdPosition(m, d)
             return d.actuator_length.copy()
@@ -281,12 +318,15 @@ def build_scene(
     menagerie_root: str | None = None,
     sleep: bool = True,
 ) -> Scene:
-    """Compile keyboard + one mounted hand into a :class:`Scene`.
+    """Compile keyboard + mounted hand(s) into a :class:`Scene`.
 
     ``keyboard`` is a :class:`Keyboard`, a preset name or a range ('36-84'); ``hand`` is
-    'builtin' or 'menagerie'. The mount's home stays put in the world whatever the
-    keyboard pose, so a moved keyboard really is somewhere else for the hand. ``sleep``:
-    keys at rest sleep (faster; see SLEEP_TOLERANCE).
+    'builtin' or 'menagerie'; ``side`` 'right', 'left' or 'both' (two carriages on one rail
+    along the keyboard, each with its own toward/away, up/down and yaw axes: homes
+    TWO_HAND_HOME_OFFSET to either side of ``mount_home``, slides TWO_HAND_RAIL either
+    way). The mount's home stays put in the world whatever the keyboard pose, so a moved
+    keyboard really is somewhere else for the hand. ``sleep``: keys at rest sleep (faster;
+    see SLEEP_TOLERANCE).
     """
     if keyboard is None:
         kb = Keyboard()
@@ -299,7 +339,9 @@ def build_scene(
     pose = keyboard_pose or KeyboardPose()
     mount = mount or Mount()
     sensing = sensing or VelocitySensing()
-    prefix = prefix_for(side)
+    if side not in SIDES:
+        raise ConfigError(f"unknown hand side {side!r}: use one of {', '.join(SIDES)}")
+    placed = _placements(side, mount, mount_home)
 
     spec = mujoco.MjSpec()
     spec.modelname = "pianohand"
@@ -327,19 +369,36 @@ def build_scene(
 
     add_keyboard(spec, kb, pos=tuple(pose.frame_origin(kb)), yaw=pose.yaw)
 
-    _add_mounted_hand(spec, hand, side, mount, mount_home, menagerie_root)
+    for one, its_mount, home in placed:
+        _add_mounted_hand(spec, hand, one, its_mount, home, menagerie_root)
     with _quiet_attach():
         model = spec.compile()
-    mounted = MountedHand(
-        side=side,
-        prefix=prefix,
-        model=str(hand).lower(),
-        mount=mount,
-        home=tuple(float(v) for v in mount_home),
-        fingers=finger_table(prefix),
-        menagerie_root=menagerie_root,
+    mounted = tuple(
+        MountedHand(
+            side=one,
+            prefix=prefix_for(one),
+            model=str(hand).lower(),
+            mount=its_mount,
+            home=tuple(float(v) for v in home),
+            fingers=finger_table(prefix_for(one)),
+            menagerie_root=menagerie_root,
+        )
+        for one, its_mount, home in placed
     )
-    return Scene(model, kb, pose, (mounted,), sensing)
+    return Scene(model, kb, pose, mounted, sensing)
+
+
+def _placements(
+    side: str, mount: Mount, home: tuple[float, float, float]
+) -> list[tuple[str, Mount, tuple[float, float, float]]]:
+    """(side, mount, home) of each hand: one at ``home``, or two on one rail (the right hand
+    first: planning's default hand)."""
+    if side != "both":
+        return [(side, mount, home)]
+    axes = tuple(replace(a, range=(-TWO_HAND_RAIL, TWO_HAND_RAIL)) if a.name == "x" else a for a in mount.axes)
+    rail = replace(mount, axes=axes)
+    x, y, z = home
+    return [("right", rail, (x + TWO_HAND_HOME_OFFSET, y, z)), ("left", rail, (x - TWO_HAND_HOME_OFFSET, y, z))]
 
 
 def _add_mounted_hand(

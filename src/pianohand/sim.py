@@ -231,8 +231,10 @@ class Simulator:
 
 
 def initial_data(plan, scene: Scene) -> mujoco.MjData:
-    """Scene data at a plan's first pose, at rest, servos holding it."""
+    """Scene data at a plan's first pose, at rest, servos holding it (a hand the plan does
+    not move :meth:`~pianohand.scene.Scene.parked`)."""
     data = scene.make_data()
+    data.qpos[:] = scene.parked(data.qpos, plan.joint_names)
     for k, name in enumerate(plan.joint_names):
         data.qpos[scene.qpos_adr(name)] = plan.q[0, k]
     mujoco.mj_forward(scene.model, data)

@@ -37,10 +37,25 @@ FINGERS: tuple[Finger, ...] = (
 REFERENCE_KEYS: dict[int, tuple[int, int]] = {1: (60, 61), 2: (62, 61), 3: (64, 63), 4: (65, 66), 5: (67, 68)}
 
 
-def reference_span() -> tuple[int, int]:
-    """The white keys that bound every reference key (C4-A4): a keyboard must reach them
-    for the press poses to be solved."""
-    keys = [k for pair in REFERENCE_KEYS.values() for k in pair]
+#: ``MIRROR - n`` is key ``n`` mirrored about D4: black keys onto black keys, C onto E, F onto B.
+MIRROR = 124
+
+
+def reference_keys(side: str = "right") -> dict[int, tuple[int, int]]:
+    """Each finger's (white, black) reference key for a hand: the right hand's
+    :data:`REFERENCE_KEYS`, or for the left hand (the right one's mirror image) their
+    mirror images about D4 (thumb on E4, little finger on A3)."""
+    if side not in ("right", "left"):
+        raise ConfigError(f"unknown hand side {side!r}: use 'right' or 'left'")
+    if side == "right":
+        return REFERENCE_KEYS
+    return {f: (MIRROR - w, MIRROR - b) for f, (w, b) in REFERENCE_KEYS.items()}
+
+
+def reference_span(side: str = "right") -> tuple[int, int]:
+    """The white keys that bound every reference key of a hand (C4-A4 for the right hand,
+    G3-E4 for the left): a keyboard must reach them for the press poses to be solved."""
+    keys = [k for pair in reference_keys(side).values() for k in pair]
     low, high = min(keys), max(keys)
     return low - is_black(low), high + is_black(high)
 

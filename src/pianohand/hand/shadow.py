@@ -9,7 +9,7 @@ palm normal, +x the thumb side of a right hand.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 
@@ -334,18 +334,56 @@ def add_distal_coupling(spec: mujoco.MjSpec, side: str = "right", stiffness: flo
         tendon.springlength = [0.0, 0.0]
 
 
+def _mirror_vec(v: Vec3) -> Vec3:
+    """A point reflected across the forearm's x = 0 plane (the thumb side to the other side)."""
+    return (-v[0], v[1], v[2])
+
+
+def _mirror_axis(a: Vec3) -> Vec3:
+    """A rotation axis under the same reflection (an axial vector: the angle keeps its sign)."""
+    return (a[0], -a[1], -a[2])
+
+
+def _mirror_quat(q: Quat) -> Quat:
+    """A rotation under the same reflection, M R M."""
+    return (q[0], q[1], -q[2], -q[3])
+
+
+def mirrored(link: LinkSpec) -> LinkSpec:
+    """``link`` of the left hand: the right hand's reflected across the forearm's x = 0 plane,
+    frame by frame, so that every joint angle moves the left hand as the mirror image of the
+    right hand at the same angle (joint ranges, masses and gains unchanged)."""
+    joint = link.joint
+    if joint is not None:
+        joint = replace(joint, axis=_mirror_axis(joint.axis))
+    return replace(
+        link,
+        pos=_mirror_vec(link.pos),
+        quat=_mirror_quat(link.quat),
+        ipos=_mirror_vec(link.ipos),
+        iquat=_mirror_quat(link.iquat),
+        joint=joint,
+        geoms=tuple(replace(g, pos=_mirror_vec(g.pos), quat=_mirror_quat(g.quat)) for g in link.geoms),
+    )
+
+
+def links_for(side: str) -> tuple[LinkSpec, ...]:
+    """The parameter table of one side's hand: the right hand's, or its mirror image."""
+    prefix_for(side)
+    return LINKS if side == "right" else tuple(mirrored(link) for link in LINKS)
+
+
 def build_shadow_hand(side: str = "right") -> mujoco.MjSpec:
     """A fresh MjSpec of the built-in hand, names prefixed as the reference model's
-    (``rh_forearm``, ``rh_FFJ3``, ``rh_A_FFJ0``); the root body's origin is the forearm frame."""
+    (``rh_forearm``, ``rh_FFJ3``, ``rh_A_FFJ0``; ``lh_…`` for the left hand, the right one's
+    mirror image: :func:`mirrored`); the root body's origin is the forearm frame."""
     prefix = prefix_for(side)
-    if side != "right":
-        raise ConfigError("the built-in left hand is not available yet: use side='right'")
     spec = mujoco.MjSpec()
     spec.modelname = f"{side}_shadow_hand"
     spec.compiler.degree = False
     spec.option.impratio = 10
     bodies: dict[str | None, mujoco.MjsBody] = {None: spec.worldbody}
-    for link in LINKS:
+    for link in links_for(side):
         body = bodies[link.parent].add_body(
             name=prefix + link.name,
             pos=list(link.pos),

@@ -4,7 +4,7 @@ One pose per finger and key colour, slid along the keyboard.
 
 Finger *f* presses a key of one colour from its IK hover pose over its reference key of
 that colour (the four fingers' white poses solved together, so they share the hand's
-pose) (:data:`~pianohand.hand.fingers.REFERENCE_KEYS`; fingers extended, as the
+pose) (:func:`~pianohand.hand.fingers.reference_keys`; fingers extended, as the
 thesis collected its presses, the thumb angled), slid by the mount so that the finger
 stands over the key exactly as it stood over the reference. Every joint is then the same
 relative to the key, so a press model learned on a few keys holds for all of them.
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pianohand.errors import ConfigError
-from pianohand.hand.fingers import FINGERS, REFERENCE_KEYS, Finger, parse_finger
+from pianohand.hand.fingers import FINGERS, Finger, parse_finger, reference_keys
 from pianohand.hand.postures import finger_posture
 from pianohand.ik.solver import HandIK
 from pianohand.keyboard.notes import note_name
@@ -70,19 +70,20 @@ class PressPoses:
         exactly as they pressed in the data; the thumb, and every black reference, is
         solved alone."""
         f = parse_finger(finger)
-        ref = REFERENCE_KEYS[f.number][int(black)]
+        refs = reference_keys(self.ik.hand.side)
+        ref = refs[f.number][int(black)]
         if (f, ref) not in self._refs:
             if black or f.is_thumb:
                 self._refs[(f, ref)] = self._solve({f: ref})
             else:
                 fingers = [g for g in FINGERS if not g.is_thumb]
-                shared = self._solve({g: REFERENCE_KEYS[g.number][0] for g in fingers})
+                shared = self._solve({g: refs[g.number][0] for g in fingers})
                 for g in fingers:
                     q = shared.copy()
                     for other in fingers:
                         if other != g:
                             q[self._joints(other)] = self._raised[other]
-                    self._refs[(g, REFERENCE_KEYS[g.number][0])] = q
+                    self._refs[(g, refs[g.number][0])] = q
         return ref, self._refs[(f, ref)]
 
     def _joints(self, f: Finger) -> list[int]:

@@ -11,6 +11,8 @@ from pianohand.plan.durations import CONTROL_RATE
 from pianohand.plan.moves import ARC_HEIGHTS, CLEARANCE, HOP, HOP_HEIGHT, OVER_HEIGHT
 from pianohand.plan.planner import AUTO_REHEARSE, Planner, plan_performance
 from pianohand.plan.rehearsal import Rehearsal, Rehearser
+from pianohand.plan.separation import HandsCollide
+from pianohand.plan.two_hands import TwoHandPlanner
 from pianohand.plan.types import Adjustment, Chord, Plan, PlannedNote, TempoError
 
 __all__ = [
@@ -21,6 +23,7 @@ __all__ = [
     "CONTROL_RATE",
     "Chord",
     "HOP",
+    "HandsCollide",
     "HOP_HEIGHT",
     "OVER_HEIGHT",
     "Plan",
@@ -29,5 +32,6 @@ __all__ = [
     "Rehearsal",
     "Rehearser",
     "TempoError",
+    "TwoHandPlanner",
     "plan_performance",
 ]

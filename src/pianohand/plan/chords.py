@@ -53,11 +53,14 @@ def single_positions(chords: list[Chord]) -> list[HandPosition]:
     return [HandPosition(j, j + 1, {n.finger: n.pitch for n in c.notes}) for j, c in enumerate(chords)]
 
 
-def refingerings(notes: tuple[Note, ...], spans: Spans) -> list[tuple[tuple[int, ...], tuple[Note, ...]]]:
-    """The chord's other fingerings, cheapest first, as (fingers, its notes so fingered)."""
+def refingerings(
+    notes: tuple[Note, ...], spans: Spans, side: str = "right"
+) -> list[tuple[tuple[int, ...], tuple[Note, ...]]]:
+    """The chord's other fingerings for the ``side`` hand, cheapest first, as (fingers, its
+    notes so fingered)."""
     was = tuple(n.finger for n in notes)
     return [
         (combo, tuple(replace(n, finger=f) for n, f in zip(notes, combo)))
-        for combo in chord_fingerings(tuple(replace(n, finger=None) for n in notes), spans)
+        for combo in chord_fingerings(tuple(replace(n, finger=None) for n in notes), spans, side)
         if combo != was
     ]

@@ -36,3 +36,13 @@ def sample_times(spans: Iterable[tuple[float, float]], end: float, rate: float, 
             runs.append([a, b])
     pieces = [np.array([0, n - 1])] + [np.arange(a, b + 1) for a, b in runs]
     return np.unique(np.concatenate(pieces)) * dt
+
+
+def resample(times: np.ndarray, q: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """A reference ``q`` (T, n) sampled at ``times``, at the times ``at``: linearly
+    interpolated, held beyond its ends (as the simulator reads a reference)."""
+    if times.size == 1:
+        return np.tile(q[0], (np.size(at), 1))
+    idx = np.clip(np.searchsorted(times, at, side="right") - 1, 0, times.size - 2)
+    w = np.clip((at - times[idx]) / (times[idx + 1] - times[idx]), 0.0, 1.0)
+    return q[idx] + w[:, None] * (q[idx + 1] - q[idx])

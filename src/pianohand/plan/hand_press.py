@@ -157,7 +157,9 @@ class HandPresser:
         return HandPressed(notes, found.pose, found.params, found.press, played)
 
     def _search(self, chord: Chord, previous: np.ndarray | None, ignore: list[int], refinger: bool) -> _Found | None:
-        fingerings = [(tuple(chord.fingers), chord.notes)] + (refingerings(chord.notes, self.spans) if refinger else [])
+        fingerings = [(tuple(chord.fingers), chord.notes)] + (
+            refingerings(chord.notes, self.spans, self.scene.hand.side) if refinger else []
+        )
         tried: dict[tuple[int, ...], _Found | None] = {}
         for strict in (True, False):
             for combo, notes in fingerings:

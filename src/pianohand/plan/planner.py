@@ -23,15 +23,13 @@ import time
 
 import numpy as np
 
-from pianohand.bounds import MAX_SECONDS, length_text
 from pianohand.errors import ConfigError
-from pianohand.hand.fingers import reference_span
 from pianohand.hand.limits import hand_joint_limits
 from pianohand.ik import HandIK, HoverSpec
 from pianohand.ik.poses import PressPoses
-from pianohand.keyboard.notes import note_name
 from pianohand.plan.arm import Strokes
 from pianohand.plan.build import Builder, hops_over
+from pianohand.plan.checks import check_keyboard, check_length
 from pianohand.plan.corrections import NONE, Corrections
 from pianohand.plan.durations import CONTROL_RATE
 from pianohand.plan.hand_press import HandPresser
@@ -42,9 +40,9 @@ from pianohand.plan.poses import PoseChooser
 from pianohand.plan.reference import Reference
 from pianohand.plan.rehearsal import Rehearser
 from pianohand.plan.repair import Repairs
-from pianohand.plan.schedule import early_releases, schedule
-from pianohand.plan.tempo import Timeline, earliest, paced, slowdowns, tempo_factor, tempo_mode
-from pianohand.plan.types import Adjustment, Build, Plan, PlannedNote, TempoError
+from pianohand.plan.schedule import early_releases, refingered, schedule
+from pianohand.plan.tempo import Pacing, Timeline, earliest, paced, slowdowns, tempo_factor, tempo_mode
+from pianohand.plan.types import Adjustment, Build, Plan, Staged, TempoError
 from pianohand.press.collect import hover_settings
 from pianohand.press.model import PressModel
 from pianohand.press.profile import LIFT_TIME
@@ -75,7 +73,7 @@ class Planner:
     ):
         if control_rate <= 0:
             raise ConfigError(f"control rate must be positive, got {control_rate}")
-        _check_keyboard(scene)
+        check_keyboard(scene)
         self.scene = scene
         self.press = press_model or PressModel.default(scene.hand.model)
         self.ik = HandIK(scene, HoverSpec(**hover_settings(self.press.contents.get("data_header", {}))))
@@ -121,22 +119,57 @@ class Planner:
         is taken if it is faster. When rehearsal is automatic and the piece has few
         chords off their press poses, both are built again, rehearsed: up to four builds."""
         t0 = time.perf_counter()
+        staged = self.stage(score, tempo, strict, scaling, uniform, corrections)
+        timeline, slowed = self.timeline(staged)
+        return self.finish(staged, timeline, slowed, t0=t0)
+
+    def stage(
+        self,
+        score: Score,
+        tempo: "str | float" = "score",
+        strict: bool = False,
+        scaling: bool = True,
+        uniform: bool = False,
+        corrections: Corrections = NONE,
+    ) -> Staged:
+        """Everything :meth:`plan` does before the timeline: ``score`` fitted to the
+        keyboard, fingered for this hand and built (with the arm strokes its loud notes are
+        worth); a TempoError when ``strict`` and the hand cannot keep the tempo."""
         kb = self.scene.keyboard
         if not score.notes:
             raise ConfigError(f"{score.name} has no notes to play")
         mode, bpm = tempo_mode(tempo)
         score = fit_to_range(score, kb.lowest, kb.highest)
         given = frozenset((n.onset, n.pitch) for n in score.notes if n.finger is not None)
-        score = assign_fingers(score, self.spans)
+        score = assign_fingers(score, self.spans, side=self.scene.hand.side)
         want = None if mode == "max" else (1.0 if mode == "score" else score.tempo / bpm)
+        timing = (want, strict, scaling, uniform)
         rehearsed = bool(self.rehearse)
         built = self._fastest(score, want, given, rehearsed, uniform, corrections)
         if self.rehearse is None and 0 < built.untrained <= AUTO_REHEARSE:
             built, rehearsed = self._fastest(score, want, given, True, uniform, corrections), True
-        built, timeline, slowed, planned = self._played(
-            built, score, given, rehearsed, corrections, (want, strict, scaling, uniform)
-        )
-        _check_length(planned, bpm)
+        built = self._stroked(built, score, given, rehearsed, corrections, timing)
+        return Staged(score, built, rehearsed, mode if scaling else "unscaled", bpm, timing)
+
+    def timeline(self, staged: Staged) -> tuple[Timeline, list[Adjustment]]:
+        """When a staged piece's chords play, and the places slowed down for the hand."""
+        want, strict, scaling, uniform = staged.timing
+        return self._timeline(staged.built, staged.score, want, strict, scaling, uniform)
+
+    def finish(
+        self,
+        staged: Staged,
+        timeline: Timeline,
+        slowed: list[Adjustment],
+        origin: float | None = None,
+        t0: float | None = None,
+    ) -> Plan:
+        """The plan of a staged piece played at ``timeline`` (``origin``: the plan time of
+        written time 0, when another hand shares the timeline; ``t0``: when planning began)."""
+        t0 = time.perf_counter() if t0 is None else t0
+        built, score = staged.built, staged.score
+        planned = schedule(built, timeline, self.lift_time, origin)
+        check_length(planned, staged.bpm)
         planned, adjusted = self.strokes.keep(built.chords, planned, built.adjustments)
         times, q = self.reference.sample(built.chords, planned)
         return Plan(
@@ -148,35 +181,34 @@ class Planner:
             skipped=tuple(built.skipped),
             tempo_factor=timeline.factor,
             written_tempo=score.tempo,
-            tempo_mode=mode if scaling else "unscaled",
+            tempo_mode=staged.mode,
             fastest_factor=built.fastest,
             planning_seconds=time.perf_counter() - t0,
-            adjustments=(*_refingered(score, planned), *adjusted, *slowed, *early_releases(planned)),
+            adjustments=(*refingered(score, planned), *adjusted, *slowed, *early_releases(planned)),
             score_name=score.name,
             hand_positions=built.hand_positions,
             untrained_chords=built.untrained,
-            rehearsed=rehearsed,
+            rehearsed=staged.rehearsed,
             hand_presses={k: c.hand_press for k, c in enumerate(built.chords) if c.hand_press is not None},
         )
 
-    def _played(
+    def _stroked(
         self, built: Build, score: Score, given: frozenset, rehearse: bool, corrections: Corrections, timing: tuple
-    ) -> tuple[Build, Timeline, list[Adjustment], list[PlannedNote]]:
-        """``built`` with its timeline, the places slowed and its notes' times (``timing``:
-        want, strict, scaling, uniform) — or placed again with arm strokes on the notes worth
-        one (:meth:`~pianohand.plan.arm.Strokes.loud`), unless rehearsal is off or that plays
-        longer or is slowed in more places."""
+    ) -> Build:
+        """``built``, or placed again with arm strokes on the notes worth one
+        (:meth:`~pianohand.plan.arm.Strokes.loud`, ``timing``: want, strict, scaling,
+        uniform), unless rehearsal is off or that plays longer or is slowed in more places."""
         want, strict, scaling, uniform = timing
         timeline, slowed = self._timeline(built, score, want, strict, scaling, uniform)
         planned = schedule(built, timeline, self.lift_time)
         loud = self.strokes.loud(built.chords, planned) if self.rehearse is not False else frozenset()
         if not loud:
-            return built, timeline, slowed, planned
+            return built
         again = self.builder.build(score, built.hand_positions, given, rehearse, corrections, loud)
         then, more = self._timeline(again, score, want, False, scaling, uniform)
         if then.times[-1] > timeline.times[-1] + 1e-9 or len(more) > len(slowed):
-            return built, timeline, slowed, planned
-        return again, then, more, schedule(again, then, self.lift_time)
+            return built
+        return again
 
     def _timeline(
         self, built: Build, score: Score, want: float | None, strict: bool, scaling: bool, uniform: bool
@@ -193,18 +225,23 @@ class Planner:
             factor = tempo_factor(built.fastest, want, score.tempo, strict)
             return Timeline(onsets, factor * (onsets - onsets[0]), factor), []
         pacing = paced(onsets, want, needs.required, needs.pairs)
-        late = [int(b) for b in np.flatnonzero(pacing.cause >= 0)]
-        leaders = {
-            b: self.mover.leader(kept[b - 1].pose, kept[b].pose, hops_over(kept[b - 1], kept[b]), not kept[b].held)
-            for b in late
-            if kept[b].move is not None
-        }
-        slowed = slowdowns(kept, built.notes, needs, pacing, want, leaders)
+        slowed = self.slowed(built, pacing, want)
         if strict and slowed:
             raise TempoError(
                 f"too fast for the hand: {slowed[0].message} (drop --strict to slow down there, or use --tempo max)"
             )
         return Timeline(onsets, pacing.times, want), slowed
+
+    def slowed(self, built: Build, pacing: Pacing, rate: float) -> list[Adjustment]:
+        """The places ``pacing`` plays ``built``'s chords later than written at ``rate``
+        because this hand needs it, by how much and why (its moves' leading joints)."""
+        kept = built.chords
+        leaders = {
+            b: self.mover.leader(kept[b - 1].pose, kept[b].pose, hops_over(kept[b - 1], kept[b]), not kept[b].held)
+            for b in np.flatnonzero(pacing.cause >= 0).tolist()
+            if b > 0 and kept[b].move is not None
+        }
+        return slowdowns(kept, built.notes, built.needs, pacing, rate, leaders)
 
     def _fastest(
         self,
@@ -231,49 +268,6 @@ class Planner:
             return built.fastest
         onsets = np.array([c.onset for c in built.chords])
         return float(paced(onsets, want, built.needs.required, built.needs.pairs).times[-1])
-
-
-def _refingered(score: Score, planned: list) -> list[Adjustment]:
-    """An adjustment for each chord whose given fingers could not play it."""
-    by_note = {(p.note.onset, p.note.pitch): p for p in planned}
-    chords: dict[float, list] = {}
-    for n in score.refingered:
-        chords.setdefault(n.onset, []).append(n)
-    out = []
-    for onset, given in chords.items():
-        now = [by_note.get((n.onset, n.pitch)) for n in given]
-        names = ", ".join(note_name(n.pitch) for n in given)
-        twice = len({n.finger for n in given}) < len(given)
-        why = "a finger given twice" if twice else "beyond this hand's reach"
-        fingers = ", ".join(str(p.note.finger) if p else "skipped" for p in now)
-        chord = next((p.chord for p in now if p), -1)
-        message = (
-            f"{names} at {onset:.2f} s: the fingering's fingers {', '.join(str(n.finger) for n in given)} cannot "
-            f"play it ({why}); fingered {fingers}"
-        )
-        out.append(Adjustment("refingered", chord, message, given[0]))
-    return out
-
-
-def _check_keyboard(scene: Scene) -> None:
-    """A ConfigError when the keyboard lacks keys the press poses are solved over."""
-    kb, (low, high) = scene.keyboard, reference_span()
-    if kb.lowest > low or kb.highest < high:
-        raise ConfigError(
-            f"the keyboard {note_name(kb.lowest)}-{note_name(kb.highest)} leaves out keys the hand's press poses "
-            f"are solved over ({note_name(low)}-{note_name(high)}): give a range that includes them, or --keyboard auto"
-        )
-
-
-def _check_length(planned: list, bpm: float | None) -> None:
-    """A ConfigError when the performance would last longer than MAX_SECONDS."""
-    end = max(p.offset for p in planned)
-    if end <= MAX_SECONDS:
-        return
-    fix = f"choose --tempo {bpm * end / MAX_SECONDS:.3g} or faster" if bpm else "shorten the piece"
-    raise ConfigError(
-        f"as planned the performance would last {length_text(end)}: pianohand plays at most {length_text(MAX_SECONDS)}; {fix}"
-    )
 
 
 def plan_performance(

@@ -70,7 +70,7 @@ class Repairs:
         """For a chord whose fingers the score does not give, with no pose (``reason``): its pose in the cheapest
         other fingering that has one, or else — when rehearsing and no finger is angled —
         pressed by the hand; None if neither."""
-        for combo, alt in refingerings(chord.notes, self.spans):
+        for combo, alt in refingerings(chord.notes, self.spans, self.chooser.ik.hand.side):
             choice = self.chooser.choose({n.finger: n.pitch for n in alt}, angled, previous, {})
             if choice.found:
                 text = f"{_names(chord)} at {chord.onset:.2f} s fingered {_fingers(alt)} instead of {_fingers(chord.notes)}"
@@ -108,7 +108,7 @@ class Repairs:
         r = self.rehearser.chord(pose, notes, params, ignore)
         done: list[Adjustment] = []
         if not r.clean and refinger and len(notes) > 1:
-            for _, alt in refingerings(notes, self.spans):
+            for _, alt in refingerings(notes, self.spans, self.chooser.ik.hand.side):
                 choice = self.chooser.choose({n.finger: n.pitch for n in alt}, angled, previous, {})
                 if not choice.found:
                     continue

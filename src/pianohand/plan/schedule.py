@@ -21,6 +21,7 @@ from pianohand.plan.tempo import Timeline, chord_press_delays, freeing
 from pianohand.plan.types import Adjustment, Build, PlannedNote
 from pianohand.press.params import PressParams
 from pianohand.press.profile import HOLD_EASE
+from pianohand.score.score import Score
 
 
 def release_delays(params: list[PressParams]) -> np.ndarray:
@@ -47,13 +48,15 @@ def release_delay(params: PressParams, long_hold: float, sounding: float) -> flo
     return r
 
 
-def schedule(built: Build, timeline: Timeline, lift_time: float) -> list[PlannedNote]:
+def schedule(built: Build, timeline: Timeline, lift_time: float, origin: float | None = None) -> list[PlannedNote]:
     """Every note of ``built`` at the plan times ``timeline`` gives its written times, after
-    the lead-in."""
+    the lead-in: ``origin`` is the plan time of the timeline's zero (default: the lead-in
+    before the earliest press)."""
     chords, notes, note_chord, params = built.chords, built.notes, built.note_chord, built.params
     delays, release_delays = built.press_delays, built.release_delays
     at = timeline.times
-    origin = LEAD_IN + max(delays) - float(np.min(at))
+    if origin is None:
+        origin = lead_in(built, timeline)
     chord_delay = chord_press_delays(note_chord, delays, len(chords))
     back = recovery(params, release_delays, lift_time)
     planned = []
@@ -78,6 +81,11 @@ def schedule(built: Build, timeline: Timeline, lift_time: float) -> list[Planned
     return planned
 
 
+def lead_in(built: Build, timeline: Timeline) -> float:
+    """The plan time of ``timeline``'s zero that leaves LEAD_IN before ``built``'s earliest press."""
+    return LEAD_IN + float(max(built.press_delays)) - float(np.min(timeline.times))
+
+
 def early_releases(planned: list[PlannedNote]) -> list[Adjustment]:
     """The notes released before their written offset to free their finger, for the report."""
     return [
@@ -91,3 +99,25 @@ def early_releases(planned: list[PlannedNote]) -> list[Adjustment]:
         for pn in planned
         if pn.shortened > 1e-4
     ]
+
+
+def refingered(score: Score, planned: list) -> list[Adjustment]:
+    """An adjustment for each chord whose given fingers could not play it."""
+    by_note = {(p.note.onset, p.note.pitch): p for p in planned}
+    chords: dict[float, list] = {}
+    for n in score.refingered:
+        chords.setdefault(n.onset, []).append(n)
+    out = []
+    for onset, given in chords.items():
+        now = [by_note.get((n.onset, n.pitch)) for n in given]
+        names = ", ".join(note_name(n.pitch) for n in given)
+        twice = len({n.finger for n in given}) < len(given)
+        why = "a finger given twice" if twice else "beyond this hand's reach"
+        fingers = ", ".join(str(p.note.finger) if p else "skipped" for p in now)
+        chord = next((p.chord for p in now if p), -1)
+        message = (
+            f"{names} at {onset:.2f} s: the fingering's fingers {', '.join(str(n.finger) for n in given)} cannot "
+            f"play it ({why}); fingered {fingers}"
+        )
+        out.append(Adjustment("refingered", chord, message, given[0]))
+    return out

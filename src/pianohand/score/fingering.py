@@ -19,7 +19,9 @@ never crosses inside a chord). Costs come from this hand's kinematics:
 * **repeated finger** on a different key soon after: it must lift, move and press again.
 
 Notes whose finger the score gives keep it (states that contradict it are excluded).
-Deterministic: ties break toward the lower state index.
+Deterministic: ties break toward the lower state index. The left hand, the right one's
+mirror image, is fingered as the right hand fingers the piece mirrored about D4
+(:data:`~pianohand.hand.fingers.MIRROR`): its thumb the highest finger of a chord.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from pianohand.errors import ConfigError
-from pianohand.hand.fingers import REFERENCE_KEYS
+from pianohand.hand.fingers import MIRROR, REFERENCE_KEYS
 from pianohand.keyboard.notes import is_black, note_name, white_ordinal
 from pianohand.score.score import Note, Score, Skip
 
@@ -137,10 +139,20 @@ def _chord_states(chord: tuple[Note, ...], spans: Spans, allowed: tuple[int, ...
     return _States(fingers, np.array(costs), np.array(positions, dtype=float), np.array(under).reshape(-1, 5))
 
 
-def chord_fingerings(chord: tuple[Note, ...], spans: Spans | None = None) -> list[tuple[int, ...]]:
-    """Every finger assignment the hand can hold ``chord`` with (its notes by pitch; given
+def mirrored(note: Note) -> Note:
+    """``note`` mirrored about D4: how the right hand sees a left hand's note."""
+    return replace(note, pitch=MIRROR - note.pitch)
+
+
+def chord_fingerings(chord: tuple[Note, ...], spans: Spans | None = None, side: str = "right") -> list[tuple[int, ...]]:
+    """Every finger assignment a hand can hold ``chord`` with (its notes by pitch; given
     fingers kept), cheapest first by the chord's own cost (spread, spans, thumb)."""
-    st = _chord_states(tuple(sorted(chord, key=lambda n: n.pitch)), spans or Spans.default())
+    ordered = tuple(sorted(chord, key=lambda n: n.pitch))
+    if side == "left":
+        # Mirrored, the chord's notes come in the opposite order: turn the fingers back.
+        mine = chord_fingerings(tuple(mirrored(n) for n in ordered), spans)
+        return [combo[::-1] for combo in mine]
+    st = _chord_states(ordered, spans or Spans.default())
     return [st.fingers[i] for i in np.argsort(st.cost, kind="stable")]
 
 
@@ -169,10 +181,21 @@ def _transitions(terms: tuple[np.ndarray, np.ndarray, np.ndarray], gap: float) -
     return cost + REPEAT_COST * repeats if gap < REPEAT_WINDOW else cost
 
 
-def assign_fingers(score: Score, spans: Spans | None = None, fingers: "tuple[int, ...] | None" = None) -> Score:
+def assign_fingers(
+    score: Score, spans: Spans | None = None, fingers: "tuple[int, ...] | None" = None, side: str = "right"
+) -> Score:
     """The score with a finger on every note (given ones kept), chosen among ``fingers``
-    (default all five) for the notes without one. Notes no finger assignment can play
-    (chords of more than five notes, spans beyond reach) are skipped with the reason."""
+    (default all five) for the notes without one, for the ``side`` hand. Notes no finger
+    assignment can play (chords of more than five notes, spans beyond reach) are skipped
+    with the reason."""
+    if side == "left":
+        done = assign_fingers(score.with_notes([mirrored(n) for n in score.notes]), spans, fingers)
+        return replace(
+            done,
+            notes=tuple(mirrored(n) for n in done.notes),
+            skipped=score.skipped + tuple(_mirrored_skip(k) for k in done.skipped[len(score.skipped) :]),
+            refingered=tuple(mirrored(n) for n in done.refingered),
+        )
     spans = spans or Spans.default()
     allowed = tuple(sorted(set(fingers or FINGERS) | {n.finger for n in score.notes if n.finger is not None}))
     cache: dict = {}
@@ -213,6 +236,12 @@ def assign_fingers(score: Score, spans: Spans | None = None, fingers: "tuple[int
     path.reverse()
     notes = [replace(n, finger=f) for chord, st, i in zip(chords, states, path) for n, f in zip(chord, st.fingers[i])]
     return score.with_notes(notes, skipped)
+
+
+def _mirrored_skip(skip: Skip) -> Skip:
+    """A skip of the mirrored score as the left hand's: its note, and the name in its reason."""
+    note = mirrored(skip.note)
+    return replace(skip, note=note, reason=skip.reason.replace(note_name(skip.note.pitch), note_name(note.pitch)))
 
 
 def _playable(chord: tuple[Note, ...], states_of) -> tuple[tuple[Note, ...], list[Skip], list[Note]]:

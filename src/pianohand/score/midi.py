@@ -21,6 +21,7 @@ import pretty_midi
 from pianohand.bounds import MAX_NOTES, MAX_SECONDS, MAX_TICKS, length_text
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_input
+from pianohand.score.hands import track_hands
 from pianohand.score.score import Note, Score
 from pianohand.values import integer
 
@@ -155,7 +156,8 @@ def _instruments(pm: pretty_midi.PrettyMIDI, path: Path, track: "int | str | Non
 def load_midi(path: str | Path, track: "int | str | None" = None, channel: int | None = None) -> Score:
     """Notes of a MIDI file, drums ignored. ``track`` picks an instrument by index or name
     (default: all non-drum instruments), ``channel`` a MIDI channel (0-15; 9 is allowed:
-    asking for the drums by number is deliberate); not both."""
+    asking for the drums by number is deliberate); not both. With every track, the notes
+    get the hand their track stands for (:func:`~pianohand.score.hands.track_hands`)."""
     if track is not None and channel is not None:
         raise ConfigError("--track and --channel both choose the notes to play: give one of them")
     if channel is not None:
@@ -165,9 +167,13 @@ def load_midi(path: str | Path, track: "int | str | None" = None, channel: int |
     if channel is not None:
         notes = _channel_notes(midi.mido, path, channel)
     else:
+        instruments = [i for i in _instruments(midi.pretty, path, track) if i.notes]
+        hands = track_hands(
+            [i.name for i in instruments], [float(np.mean([n.pitch for n in i.notes])) for i in instruments]
+        )
         notes = [
-            Note(float(n.start), float(n.end), int(n.pitch), int(n.velocity))
-            for inst in _instruments(midi.pretty, path, track)
+            Note(float(n.start), float(n.end), int(n.pitch), int(n.velocity), hand=hand)
+            for inst, hand in zip(instruments, hands)
             for n in inst.notes
         ]
     notes = [n for n in notes if n.offset > n.onset]

@@ -15,7 +15,15 @@ import numpy as np
 from pianohand.keyboard.notes import note_name
 
 #: The kinds of reason a note is skipped for.
-SKIP_KINDS = ("outside the keyboard", "more notes than fingers", "span too wide", "duplicate", "unreachable", "other")
+SKIP_KINDS = (
+    "outside the keyboard",
+    "more notes than fingers",
+    "span too wide",
+    "duplicate",
+    "unreachable",
+    "hands collide",
+    "other",
+)
 
 #: Notes whose onsets lie closer than this are one chord (s).
 CHORD_TOLERANCE = 0.03
@@ -24,7 +32,7 @@ CHORD_TOLERANCE = 0.03
 @dataclass(frozen=True)
 class Note:
     """One note: ``onset`` and ``offset`` in seconds, MIDI ``pitch`` and ``velocity``;
-    ``finger`` (1-5) when the score gives one."""
+    ``finger`` (1-5) and ``hand`` ("left" or "right") when the score gives them."""
 
     onset: float
     offset: float
@@ -32,6 +40,7 @@ class Note:
     velocity: int
     finger: int | None = None
     angled: bool = False  # press with the finger angled (thesis Fig. 3.18) instead of extended
+    hand: str | None = None
 
     @property
     def duration(self) -> float:
