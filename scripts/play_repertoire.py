@@ -3,7 +3,7 @@
 Per piece: note F1 at 50 ms against the score as written (a skipped note is a miss) and
 against the plan, the tempo factor (played length / written length; 1.0 is the written
 tempo), onset error (median / p95 over matched notes), velocity MAE, the notes skipped by
-reason, the places slowed down for the hand, the practice (runs made, the one performed,
+reason, the places slowed down for the hand, the times two hands touched (a fault), the practice (runs made, the one performed,
 velocity MAE by run), planning time per note over every run, the simulation's real-time
 factor and the wall time of the whole play; then the means. A file that cannot be played
 gets its one-line error.
@@ -36,6 +36,7 @@ COLUMNS = (
     "velocity MAE",
     "skipped",
     "slowed",
+    "hands touched",
     "practice: runs, performed (velocity MAE by run)",
     "planning ms/note",
     "sim × real time",
@@ -76,6 +77,7 @@ def row(path: Path, options: PlayOptions) -> tuple[list[str], dict | None]:
         f"{r.velocity_mae:.2f}",
         ", ".join(f"{v} {k}" for k, v in r.skipped.items()) or "0",
         str(slowed),
+        str(len(r.hands_touched)),
         f"{len(practice.runs)}, {practice.chosen + 1} ({maes})",
         f"{figures['ms_per_note']:.1f}",
         f"{r.realtime_factor:.1f}",

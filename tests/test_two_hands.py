@@ -99,14 +99,20 @@ def test_two_hands_play_a_melody_over_a_bass_in_one_timeline(both):
     assert all(abs(on[(t, "left")] - on[(t, "right")]) < 1e-9 for t in (0.0, 1.0, 2.0, 3.0))
 
 
-def test_a_plan_that_brings_the_hands_together_is_refused(both):
+def test_a_plan_that_brings_the_hands_together_is_refused_and_simulated_is_a_fault(both):
     plan = TwoHandPlanner(both).plan(_melody_and_bass())
     check_apart(both, plan)  # as planned: apart
+    assert evaluate(plan, simulate(plan, both)).hands_touched == []
     q = plan.q.copy()
     right_x, left_x = (plan.joint_names.index(h.prefix + "mount_x") for h in both.hands)
     q[:, left_x] = q[:, right_x] + both.hands[0].home[0] - both.hands[1].home[0] - 0.05  # 5 cm to its left
+    crashed = replace(plan, q=q, ctrl=TwoHandPlanner(both).actuators.ctrl(q))
     with pytest.raises(HandsCollide, match=r"the hands would come within \d+ mm of each other at 0\.00 s"):
-        check_apart(both, replace(plan, q=q))
+        check_apart(both, crashed)
+    short = replace(crashed, times=crashed.times[crashed.times <= 1.0], q=q[crashed.times <= 1.0])
+    short = replace(short, ctrl=crashed.ctrl[crashed.times <= 1.0])
+    touched = evaluate(short, simulate(short, both)).hands_touched
+    assert touched and touched[0] < 0.01  # the simulation reports the contact, from the start
 
 
 def test_one_hand_plays_what_it_can_of_a_two_hand_piece(tmp_path):

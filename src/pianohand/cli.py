@@ -393,6 +393,11 @@ def play(
             )
             for side, h in (r.by_hand.items() if len(r.by_hand) > 1 else ())
         ),
+        *(
+            (("FAULT: the hands touched", f"{len(r.hands_touched)} times, first at {r.hands_touched[0]:.2f} s"),)
+            if r.hands_touched
+            else ()
+        ),
         (
             "planning / simulation",
             f"{r.planning_seconds:.2f} s / {r.simulation_seconds:.2f} s ({r.realtime_factor:.1f}x real time)",

@@ -61,6 +61,8 @@ class Report:
     #: Per hand that played ("right", "left"): notes written and planned for it, the share of
     #: its written notes played (±50 ms), onset error and velocity MAE over its matched notes.
     by_hand: dict = field(default_factory=dict)
+    #: When the two hands came into contact in the simulation (a fault; empty for one hand).
+    hands_touched: list = field(default_factory=list)
 
     @property
     def realtime_factor(self) -> float:
@@ -216,6 +218,7 @@ def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) ->
         simulated_seconds=recording.duration,
         matches=matches,
         by_hand=_by_hand(plan, matches),
+        hands_touched=list(recording.info.get("hands_touched", [])),
     )
 
 

@@ -10,7 +10,7 @@ import copy
 import math
 import warnings
 from contextlib import contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import mujoco
@@ -21,6 +21,7 @@ from pianohand.hand.fingers import FINGERS, Finger, parse_finger
 from pianohand.hand.models import load_hand
 from pianohand.hand.mount import Mount
 from pianohand.hand.postures import hand_posture
+from pianohand.hand.rail import SIDES, add_hands_contact, placements
 from pianohand.hand.shadow import prefix_for
 from pianohand.hand.table import FingerParts, finger_table
 from pianohand.keyboard.layout import Keyboard
@@ -34,12 +35,6 @@ SLEEP_TOLERANCE = 1e-5  # rad/s below which a resting key may sleep (MuJoCo: for
 #: Forearm origin (mount at zero) relative to the nominal keyboard's front-centre point:
 #: puts the hovering index fingertip about 2 cm above the white keys' front part.
 DEFAULT_MOUNT_HOME = (0.0, -0.365, 0.095)
-#: With two hands, each carriage's home lies this far to its side of DEFAULT_MOUNT_HOME (m).
-TWO_HAND_HOME_OFFSET = 0.35
-#: ... and its slide along the rail ranges this far either side of its home (m), so that
-#: either hand reaches every key of the 88 (1.22 m wide).
-TWO_HAND_RAIL = 0.95
-SIDES = ("right", "left", "both")
 
 
 @contextmanager
@@ -322,9 +317,7 @@ def build_scene(
 
     ``keyboard`` is a :class:`Keyboard`, a preset name or a range ('36-84'); ``hand`` is
     'builtin' or 'menagerie'; ``side`` 'right', 'left' or 'both' (two carriages on one rail
-    along the keyboard, each with its own toward/away, up/down and yaw axes: homes
-    TWO_HAND_HOME_OFFSET to either side of ``mount_home``, slides TWO_HAND_RAIL either
-    way). The mount's home stays put in the world whatever the keyboard pose, so a moved
+    along the keyboard: :mod:`pianohand.hand.rail`). The mount's home stays put in the world whatever the keyboard pose, so a moved
     keyboard really is somewhere else for the hand. ``sleep``: keys at rest sleep (faster;
     see SLEEP_TOLERANCE).
     """
@@ -341,7 +334,7 @@ def build_scene(
     sensing = sensing or VelocitySensing()
     if side not in SIDES:
         raise ConfigError(f"unknown hand side {side!r}: use one of {', '.join(SIDES)}")
-    placed = _placements(side, mount, mount_home)
+    placed = placements(side, mount, mount_home)
 
     spec = mujoco.MjSpec()
     spec.modelname = "pianohand"
@@ -371,6 +364,8 @@ def build_scene(
 
     for one, its_mount, home in placed:
         _add_mounted_hand(spec, hand, one, its_mount, home, menagerie_root)
+    if len(placed) == 2:
+        add_hands_contact(spec)
     with _quiet_attach():
         model = spec.compile()
     mounted = tuple(
@@ -386,19 +381,6 @@ def build_scene(
         for one, its_mount, home in placed
     )
     return Scene(model, kb, pose, mounted, sensing)
-
-
-def _placements(
-    side: str, mount: Mount, home: tuple[float, float, float]
-) -> list[tuple[str, Mount, tuple[float, float, float]]]:
-    """(side, mount, home) of each hand: one at ``home``, or two on one rail (the right hand
-    first: planning's default hand)."""
-    if side != "both":
-        return [(side, mount, home)]
-    axes = tuple(replace(a, range=(-TWO_HAND_RAIL, TWO_HAND_RAIL)) if a.name == "x" else a for a in mount.axes)
-    rail = replace(mount, axes=axes)
-    x, y, z = home
-    return [("right", rail, (x + TWO_HAND_HOME_OFFSET, y, z)), ("left", rail, (x - TWO_HAND_HOME_OFFSET, y, z))]
 
 
 def _add_mounted_hand(

@@ -22,6 +22,7 @@ import numpy as np
 from mujoco import rollout
 
 from pianohand.errors import ConfigError, SimulationError
+from pianohand.hand.rail import HANDS_CONTACT
 from pianohand.keyboard.sensing import KeySensor, NoteEvent
 from pianohand.recording import KeyAngles, Recording
 from pianohand.scene import Scene
@@ -59,6 +60,10 @@ class Simulator:
         self._nstate = mujoco.mj_stateSize(self.model, _STATE)
         self._qpos0 = 1  # state layout: time, qpos, qvel, ...
         self._vel_pairs = np.array(sorted(scene.velocity_actuators.items()), dtype=int).reshape(-1, 2)
+        # Two hands: their contact sensor's slot (None: one hand), and whether they touched at the last step.
+        sid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SENSOR, HANDS_CONTACT)
+        self._contact = int(self.model.sensor_adr[sid]) if sid >= 0 else None
+        self._touching = False
 
     # ------------------------------------------------------------ helpers
     def _check(self, t: float, qpos: np.ndarray) -> None:
@@ -68,6 +73,13 @@ class Simulator:
             raise SimulationError(
                 f"physics became unstable at t={t:.4f} s ({what}): lower the timestep or soften the controls"
             )
+
+    def _touches(self, t: np.ndarray, touching: np.ndarray) -> list[float]:
+        """The times (of ``t``) at which the two hands came into contact (a fault)."""
+        before = np.concatenate([[self._touching], touching[:-1]])
+        if touching.size:
+            self._touching = bool(touching[-1])
+        return [float(x) for x in t[touching & ~before]]
 
     def _recording(self, events, times, angles, start: float) -> Recording:
         return Recording(
@@ -151,6 +163,7 @@ class Simulator:
         nsteps = int(round(total / self.scene.timestep))
         abs_times = times + start
         events: list[NoteEvent] = []
+        touches: list[float] = []
         sample_every = max(1, int(round(1.0 / (self.control_rate * self.scene.timestep))))
         kept, frames = KeyAngles(self.scene.keyboard.n_keys), []
         frame_every = max(1, int(round(1.0 / (frame_rate * self.scene.timestep)))) if frame_rate else 0
@@ -162,7 +175,7 @@ class Simulator:
             n = min(self.chunk_steps, nsteps - done)
             controls = self.step_controls(abs_times, ctrl, float(d.time), n, velocities)
             mujoco.mj_getState(m, d, state0[0], _STATE)
-            states, _ = rollout.rollout(m, d, state0, controls[None], nstep=n)
+            states, sensed = rollout.rollout(m, d, state0, controls[None], nstep=n)
             states = states[0]
             t = states[:, 0]
             expected = start + self.scene.timestep * (done + 1 + np.arange(n))
@@ -179,6 +192,8 @@ class Simulator:
             self._check(float(t[-1]), d.qpos)
             angles = states[:, adr]
             events += self.sensor.feed(t, angles)
+            if self._contact is not None:
+                touches += self._touches(t, sensed[0, :, self._contact] > 0)
             # Copies: a view would keep the chunk's whole physics state alive (memory grows with it).
             kept.add(t[::sample_every], angles[::sample_every])
             if frame_every:
@@ -187,6 +202,8 @@ class Simulator:
             done += n
         mujoco.mj_forward(m, d)
         rec = self._recording(events, *kept.arrays(), start)
+        if self._contact is not None:
+            rec.info["hands_touched"] = touches
         if frame_every:
             rec.info["qpos"] = np.vstack(frames) if frames else np.zeros((0, m.nq))
             rec.info["frame_rate"] = 1.0 / (frame_every * self.scene.timestep)

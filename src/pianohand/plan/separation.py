@@ -22,7 +22,7 @@ from pianohand.plan.grid import resample
 from pianohand.plan.types import Plan
 from pianohand.scene import Scene
 
-HAND_CLEARANCE = 0.003  # m the two hands' geoms keep from each other (the fingers lag their reference by less)
+HAND_CLEARANCE = 0.015  # m the two hands' geoms keep from each other in the reference (the servos lag it)
 CHECK_PERIOD = 0.02  # s between the instants checked
 
 
