@@ -19,6 +19,7 @@ MuJoCo: it needs only pitches, times and the reach table.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -184,20 +185,33 @@ def agreement(split_score: Score, reference: Score) -> float:
     return sum(mine.get((t, p)) == h for t, p, h in given) / len(given)
 
 
+def _overlapping(notes: tuple[Note, ...]):
+    """A function giving the notes of ``notes`` (sorted by onset) that sound in part of
+    (t0, t1): a bisection over the onsets, so a piece's cost grows with its length."""
+    onsets = [n.onset for n in notes]
+    longest = max((n.duration for n in notes), default=0.0)
+
+    def during(t0: float, t1: float) -> list[Note]:
+        lo, hi = bisect.bisect_left(onsets, t0 - longest - 1e-9), bisect.bisect_left(onsets, t1 - 1e-9)
+        return [m for m in notes[lo:hi] if m.offset > t0 + 1e-9]
+
+    return during
+
+
 def thumbs_inward(score: Score, near: int = THUMB_NEAR) -> Score:
     """``score`` (hands given) with the thumb on each hand's innermost note wherever the
     other hand sounds within ``near`` semitones of it and the score gives no finger: the
     two hands' other fingers, side by side, collide (their press poses, measured: the index
     fingers an octave minus a tone apart or nearer; the thumbs a semitone apart clear)."""
-    notes = list(score.notes)
+    during = _overlapping(score.notes)
     out = []
-    for n in notes:
+    for n in score.notes:
         if n.finger is not None or n.hand not in HANDS:
             out.append(n)
             continue
-        during = [m for m in notes if m.onset < n.offset - 1e-9 and m.offset > n.onset + 1e-9]
-        mine = [m.pitch for m in during if m.hand == n.hand and abs(m.onset - n.onset) < 1e-6]
-        other = [m.pitch for m in during if m.hand != n.hand]
+        now = during(n.onset, n.offset)
+        mine = [m.pitch for m in now if m.hand == n.hand and abs(m.onset - n.onset) < 1e-6]
+        other = [m.pitch for m in now if m.hand != n.hand]
         inner = n.pitch == (min(mine) if n.hand == "right" else max(mine))
         gap = (n.pitch - max(other, default=-99)) if n.hand == "right" else (min(other, default=999) - n.pitch)
         out.append(replace(n, finger=1) if inner and 0 <= gap <= near else n)
@@ -215,10 +229,11 @@ def hands_needed(score: Score, spans: Spans | None = None) -> str:
     if given == {"left"}:
         return "left"
     widest = (spans or Spans.default()).widest[(1, 5)]
+    during = _overlapping(score.notes)
     chords = score.chords()
     misses = 0
     for chord in chords:
         onset = chord[0].onset
-        sounding = [n.pitch for n in score.notes if n.onset <= onset + 1e-9 < n.offset]
+        sounding = [n.pitch for n in during(onset, onset + 1e-6)]
         misses += len(set(sounding)) > 5 or bool(sounding) and max(sounding) - min(sounding) > widest
     return "both" if misses > ONE_HAND_MISSES * len(chords) else "right"
