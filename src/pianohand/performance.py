@@ -24,6 +24,7 @@ from pianohand.errors import ConfigError
 from pianohand.evaluation import Report, evaluate
 from pianohand.fileio import atomic_open
 from pianohand.hand.fingers import reference_span
+from pianohand.hand.rail import SIDES
 from pianohand.keyboard.notes import is_black, note_name
 from pianohand.live import play_live
 from pianohand.outputs import Outputs
@@ -77,9 +78,6 @@ class Performance:
     report: Report
     files: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
-
-
-HANDS = ("both", "right", "left")
 
 
 def _sides(side: str) -> tuple[str, ...]:
@@ -145,8 +143,8 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tu
     if options.fit:
         score = fit_to_range(score, LOWEST, HIGHEST, fit=True)
     side = hands_needed(score) if options.hands == "auto" else options.hands
-    if side not in HANDS:
-        raise ConfigError(f"unknown --hands {options.hands!r}: choose auto, {', '.join(HANDS)}")
+    if side not in SIDES:
+        raise ConfigError(f"unknown --hands {options.hands!r}: choose auto, {', '.join(SIDES)}")
     keyboard = keyboard_for(score, sides=_sides(side)) if options.keyboard == "auto" else options.keyboard
     scene = build_scene(keyboard=keyboard, hand=options.hand, side=side)
     model = PressModel.load(options.model, hand=options.hand) if options.model else PressModel.default(options.hand)

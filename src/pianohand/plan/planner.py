@@ -20,6 +20,7 @@ score's rhythm. ``Plan.tempo_factor`` is the played length over the written leng
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -42,7 +43,7 @@ from pianohand.plan.rehearsal import Rehearser
 from pianohand.plan.repair import Repairs
 from pianohand.plan.schedule import early_releases, refingered, schedule
 from pianohand.plan.tempo import Pacing, Timeline, earliest, paced, slowdowns, tempo_factor, tempo_mode
-from pianohand.plan.types import Adjustment, Build, Plan, Staged, TempoError
+from pianohand.plan.types import Adjustment, Build, Plan, TempoError
 from pianohand.press.collect import hover_settings
 from pianohand.press.model import PressModel
 from pianohand.press.profile import LIFT_TIME
@@ -51,6 +52,23 @@ from pianohand.score.fingering import Spans, assign_fingers
 from pianohand.score.score import Score, fit_to_range
 
 AUTO_REHEARSE = 32  # chords off their press poses up to which a piece is rehearsed by default
+
+
+@dataclass(frozen=True, eq=False)
+class Staged:
+    """A piece staged for one hand (:meth:`~pianohand.plan.Planner.stage`): fitted to the
+    keyboard, fingered and built, with this hand's own timeline and the places it slowed
+    (a second hand paces both anew: :mod:`~pianohand.plan.two_hands`); ``timing`` is
+    (want, strict, scaling, uniform)."""
+
+    score: Score
+    built: Build
+    rehearsed: bool
+    mode: str
+    bpm: float | None
+    timing: tuple
+    timeline: Timeline
+    slowed: list[Adjustment]
 
 
 class Planner:
@@ -120,8 +138,7 @@ class Planner:
         chords off their press poses, both are built again, rehearsed: up to four builds."""
         t0 = time.perf_counter()
         staged = self.stage(score, tempo, strict, scaling, uniform, corrections)
-        timeline, slowed = self.timeline(staged)
-        return self.finish(staged, timeline, slowed, t0=t0)
+        return self.finish(staged, staged.timeline, staged.slowed, t0=t0)
 
     def stage(
         self,
@@ -132,9 +149,10 @@ class Planner:
         uniform: bool = False,
         corrections: Corrections = NONE,
     ) -> Staged:
-        """Everything :meth:`plan` does before the timeline: ``score`` fitted to the
-        keyboard, fingered for this hand and built (with the arm strokes its loud notes are
-        worth); a TempoError when ``strict`` and the hand cannot keep the tempo."""
+        """Everything :meth:`plan` does before the notes are scheduled: ``score`` fitted to
+        the keyboard, fingered for this hand and built (with the arm strokes its loud notes
+        are worth), and this hand's own timeline; a TempoError when ``strict`` and the hand
+        cannot keep the tempo."""
         kb = self.scene.keyboard
         if not score.notes:
             raise ConfigError(f"{score.name} has no notes to play")
@@ -148,13 +166,8 @@ class Planner:
         built = self._fastest(score, want, given, rehearsed, uniform, corrections)
         if self.rehearse is None and 0 < built.untrained <= AUTO_REHEARSE:
             built, rehearsed = self._fastest(score, want, given, True, uniform, corrections), True
-        built = self._stroked(built, score, given, rehearsed, corrections, timing)
-        return Staged(score, built, rehearsed, mode if scaling else "unscaled", bpm, timing)
-
-    def timeline(self, staged: Staged) -> tuple[Timeline, list[Adjustment]]:
-        """When a staged piece's chords play, and the places slowed down for the hand."""
-        want, strict, scaling, uniform = staged.timing
-        return self._timeline(staged.built, staged.score, want, strict, scaling, uniform)
+        built, timeline, slowed = self._stroked(built, score, given, rehearsed, corrections, timing)
+        return Staged(score, built, rehearsed, mode if scaling else "unscaled", bpm, timing, timeline, slowed)
 
     def finish(
         self,
@@ -194,21 +207,22 @@ class Planner:
 
     def _stroked(
         self, built: Build, score: Score, given: frozenset, rehearse: bool, corrections: Corrections, timing: tuple
-    ) -> Build:
-        """``built``, or placed again with arm strokes on the notes worth one
-        (:meth:`~pianohand.plan.arm.Strokes.loud`, ``timing``: want, strict, scaling,
-        uniform), unless rehearsal is off or that plays longer or is slowed in more places."""
+    ) -> tuple[Build, Timeline, list[Adjustment]]:
+        """``built`` with its timeline and the places slowed — or placed again with arm
+        strokes on the notes worth one (:meth:`~pianohand.plan.arm.Strokes.loud`,
+        ``timing``: want, strict, scaling, uniform), unless rehearsal is off or that plays
+        longer or is slowed in more places."""
         want, strict, scaling, uniform = timing
         timeline, slowed = self._timeline(built, score, want, strict, scaling, uniform)
         planned = schedule(built, timeline, self.lift_time)
         loud = self.strokes.loud(built.chords, planned) if self.rehearse is not False else frozenset()
         if not loud:
-            return built
+            return built, timeline, slowed
         again = self.builder.build(score, built.hand_positions, given, rehearse, corrections, loud)
         then, more = self._timeline(again, score, want, False, scaling, uniform)
         if then.times[-1] > timeline.times[-1] + 1e-9 or len(more) > len(slowed):
-            return built
-        return again
+            return built, timeline, slowed
+        return again, then, more
 
     def _timeline(
         self, built: Build, score: Score, want: float | None, strict: bool, scaling: bool, uniform: bool

@@ -26,11 +26,11 @@ from pianohand.plan.corrections import NONE, Corrections
 from pianohand.plan.durations import CONTROL_RATE
 from pianohand.plan.grid import resample
 from pianohand.plan.joints import ActuatorMap
-from pianohand.plan.planner import Planner
+from pianohand.plan.planner import Planner, Staged
 from pianohand.plan.schedule import lead_in
 from pianohand.plan.separation import Handoff, HandsCollide, conflicts, culprits, describe
 from pianohand.plan.tempo import Pacing, Timeline, earliest, paced, tempo_factor
-from pianohand.plan.types import Adjustment, Plan, Staged, TempoError
+from pianohand.plan.types import Adjustment, Plan, TempoError
 from pianohand.press.model import PressModel
 from pianohand.scene import Scene
 from pianohand.score.fingering import Spans
@@ -102,6 +102,7 @@ class TwoHandPlanner:
         t0 = time.perf_counter()
         if not score.notes:
             raise ConfigError(f"{score.name} has no notes to play")
+        score = split(score, self.spans)  # once: the rounds below only hand notes over or skip them
         options = (tempo, strict, scaling, uniform, corrections)
         # What became of the notes where the hands collided, kept for the next plan of the
         # same notes (practice plans a piece again with its corrections), and tried first:

@@ -12,7 +12,7 @@ from pianohand.motion.trajectory import JointTrajectory
 from pianohand.plan.durations import ARC_SETTLE, FINGER_SETTLE, SETTLE, STROKE_SETTLE
 from pianohand.press.hand import HandPress
 from pianohand.press.params import PressParams
-from pianohand.score.score import Note, Score, Skip
+from pianohand.score.score import Note, Skip
 
 #: What an adjustment changed: another fingering, a hand press, a fault a rehearsal heard,
 #: a velocity outside the finger's range, an arm stroke, a note released before its
@@ -173,17 +173,3 @@ class Plan:
     def expected(self) -> list[tuple[float, float, int, int]]:
         """(onset, offset, pitch, velocity) of every planned note."""
         return [(n.onset, n.offset, n.note.pitch, n.note.velocity) for n in self.notes]
-
-
-@dataclass(frozen=True, eq=False)
-class Staged:
-    """A piece staged for one hand (:meth:`~pianohand.plan.Planner.stage`): fitted to the
-    keyboard, fingered and built, before its timeline; ``timing`` is (want, strict, scaling,
-    uniform)."""
-
-    score: Score
-    built: Build
-    rehearsed: bool
-    mode: str
-    bpm: float | None
-    timing: tuple
