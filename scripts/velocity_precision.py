@@ -1,12 +1,14 @@
 """Velocity precision (thesis §4.1): each finger over its key among C4-G4 plays target
 velocities 1, 5, 10, ..., 125 with the most likely press of the press model; the
-simulated keyboard's MIDI velocity is compared with the target.
+simulated keyboard's MIDI velocity is compared with the target. ``--side left`` plays the
+left hand over the mirrored keys (thumb E4 ... little finger A3) with the same model: how
+well the right hand's model serves its mirror image.
 
 Writes a CSV of every press and a PNG of box plots per finger (like thesis Fig. 4.3-4.5),
 and prints the reachable range and the mean absolute error per finger over it.
 
 Usage: python scripts/velocity_precision.py [--model assets/models/press_builtin.pt]
-       [--repeats 5] [--out pianohand-out/velocity]
+       [--repeats 5] [--out pianohand-out/velocity] [--side right|left]
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from matplotlib.figure import Figure
 
 from pianohand.experiments.velocity import KEYS, TARGETS  # the experiment's keys and targets
 from pianohand.fileio import atomic_open
+from pianohand.hand.fingers import MIRROR
 from pianohand.press.collect import CollectSettings, PressAttempt, Presser, hover_settings
 from pianohand.press.model import PressModel
 from pianohand.scene import build_scene
@@ -37,17 +40,20 @@ def main() -> None:
         action="store_true",
         help="The MDN's most likely press alone, without the model's simulated calibration.",
     )
+    ap.add_argument("--side", choices=("right", "left"), default="right")
     args = ap.parse_args()
     model = PressModel.load(args.model) if args.model else PressModel.default()
     head = model.contents.get("data_header", {})
     presser = Presser(
-        build_scene(keyboard=args.keyboard), CollectSettings(keyboard=args.keyboard, **hover_settings(head))
+        build_scene(keyboard=args.keyboard, side=args.side),
+        CollectSettings(keyboard=args.keyboard, **hover_settings(head)),
     )
     rows = []
     for finger, key in KEYS.items():
         if finger not in model.fingers:
             continue
         key += 12 * args.octave
+        key = MIRROR - key if args.side == "left" else key
         for target in TARGETS:
             p = model.press_params(finger, target, calibrated=not args.uncalibrated)
             for rep in range(args.repeats):

@@ -139,4 +139,4 @@ def test_released_keys_come_back_and_resting_keys_sleep():
     d = full.make_data()
     for _ in range(300):
         mujoco.mj_step(full.model, d)
-    assert d.ntree_awake <= 1  # only the actuated hand
+    assert d.ntree_awake <= 2  # only the actuated hand and the pedal

@@ -394,6 +394,17 @@ def play(
             for side, h in (r.by_hand.items() if len(r.by_hand) > 1 else ())
         ),
         *(
+            (
+                (
+                    "sustain pedal: changes played / planned, timing median",
+                    f"{r.pedal['matched']} / {r.pedal['planned']} ({r.pedal['played']} sensed), "
+                    f"{r.pedal['error_ms']['median']:.1f} ms",
+                ),
+            )
+            if r.pedal
+            else ()
+        ),
+        *(
             (("FAULT: the hands touched", f"{len(r.hands_touched)} times, first at {r.hands_touched[0]:.2f} s"),)
             if r.hands_touched
             else ()

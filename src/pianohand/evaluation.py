@@ -6,11 +6,17 @@ it. The headline note F1 is against the score as written: every note of the inpu
 keyboard counts, so a note the plan skipped is a miss (a note written twice at once, a
 "duplicate", counts once; notes off the simulated keyboard are not the hand's). The F1
 against the plan alone, and RoboPianist's frame-level key F1, are reported beside it.
+
+Under the sustain pedal notes sound as MIDI sounds them (:func:`~pianohand.score.pedal.sustained`):
+the plan's notes with the plan's pedal, the played ones with the pedal the keyboard sensed,
+for offsets and the frame F1. The pedal's own changes are matched to the plan's
+(:func:`pedal_scores`).
 """
 
 from __future__ import annotations
 
 import warnings
+from bisect import bisect_left
 from collections import Counter
 from dataclasses import asdict, dataclass, field
 
@@ -18,6 +24,7 @@ import mir_eval
 import numpy as np
 
 from pianohand.plan import Plan
+from pianohand.score.pedal import Intervals, sustained
 from pianohand.sim import Recording
 
 VELOCITY_BINS = ((1, 20), (21, 40), (41, 60), (61, 80), (81, 100), (101, 127))
@@ -63,6 +70,9 @@ class Report:
     by_hand: dict = field(default_factory=dict)
     #: When the two hands came into contact in the simulation (a fault; empty for one hand).
     hands_touched: list = field(default_factory=list)
+    #: The sustain pedal: its changes planned and played, how many matched (±50 ms, same
+    #: direction), and the timing error of those (:func:`pedal_scores`).
+    pedal: dict = field(default_factory=dict)
 
     @property
     def realtime_factor(self) -> float:
@@ -175,10 +185,36 @@ def matched(reference, played, onset_tolerance: float = 0.05) -> list[tuple[int,
     return [(int(ri), int(ei)) for ri, ei in sorted(pairs)]
 
 
+def _changes(pedal: Intervals) -> list[tuple[float, bool]]:
+    return [(t, down) for a, b in pedal for t, down in ((a, True), (b, False))]
+
+
+def pedal_scores(planned: Intervals, played: Intervals, tolerance: float = 0.05) -> dict:
+    """The pedal's changes planned and played (down and up each a change), those matched —
+    the nearest played change of the same direction within ``tolerance`` s of a planned one,
+    each used once — and their timing error (ms)."""
+    want, got = _changes(planned), _changes(played)
+    errors = []
+    for down in (True, False):
+        mine = [u for u, d in got if d == down]  # in time order, as the intervals are
+        used = [False] * len(mine)
+        for t in (t for t, d in want if d == down):
+            free, j = [], bisect_left(mine, t - tolerance)
+            while j < len(mine) and mine[j] <= t + tolerance and len(free) < 2:
+                free += [j] if not used[j] else []
+                j += 1
+            if free:
+                j = min(free, key=lambda j: abs(mine[j] - t))
+                used[j] = True
+                errors.append(mine[j] - t)
+    return {"planned": len(want), "played": len(got), "matched": len(errors), "error_ms": _stats_ms(errors)}
+
+
 def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) -> Report:
-    """Compare what the keyboard emitted with what the plan expected."""
-    reference = plan.expected()
-    played = recording.notes_played()
+    """Compare what the keyboard emitted with what the plan expected (notes as they sound
+    under the pedal: see the module doc)."""
+    reference = sustained(plan.expected(), plan.pedal)
+    played = recording.sounding()
     matches = [
         (ri, ei, played[ei][0] - reference[ri][0], played[ei][3] - reference[ri][3])
         for ri, ei in matched(reference, played, onset_tolerance)
@@ -219,6 +255,7 @@ def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) ->
         matches=matches,
         by_hand=_by_hand(plan, matches),
         hands_touched=list(recording.info.get("hands_touched", [])),
+        pedal=pedal_scores(plan.pedal, recording.pedal()) if plan.pedal or recording.controls else {},
     )
 
 

@@ -1,4 +1,4 @@
-"""Live MIDI: the keyboard's events sent to a MIDI output port as the simulation runs,
+"""Live MIDI: the keyboard's events (notes and the pedal) sent to a MIDI output port as the simulation runs,
 paced to real time (mido with python-rtmidi: ``pip install 'pianohand[midi]'``)."""
 
 from __future__ import annotations
@@ -9,6 +9,8 @@ import mido
 import numpy as np
 
 from pianohand.errors import ConfigError, ModelNotFoundError
+from pianohand.keyboard.pedal import ControlEvent
+from pianohand.keyboard.sensing import NoteEvent
 from pianohand.sim import Recording, Simulator, initial_data
 
 CHUNK = 0.05  # s simulated between sends
@@ -36,22 +38,26 @@ def play_live(plan, scene, port: str, chunk: float = CHUNK):
             f"no MIDI output port {port!r}: choose one of {', '.join(names) or '(none)'} (`pianohand ports` lists them)"
         )
     sim = Simulator(scene, initial_data(plan, scene))
-    events, t, end = [], 0.0, float(plan.times[-1])
+    events, controls, t, end = [], [], 0.0, float(plan.times[-1])
     with _backend().open_output(port) as out:
         wall0 = time.perf_counter()
         while t < end - 1e-9:
             step = min(chunk, end - t)
             rec = sim.track(plan.times - t, plan.ctrl, duration=step)
-            for e in rec.events:
+            for e in sorted(rec.events + rec.controls, key=lambda e: e.time):
                 wait = wall0 + e.time - time.perf_counter()
                 if wait > 0:
                     time.sleep(wait)
-                out.send(mido.Message("note_on" if e.on else "note_off", note=e.note, velocity=e.velocity))
+                out.send(_message(e))
             events += rec.events
+            controls += rec.controls
             t += step
         for e in sim.finish():
-            out.send(mido.Message("note_off", note=e.note, velocity=e.velocity))
+            out.send(_message(e))
             events.append(e)
+        for c in sim.finish_pedal():
+            out.send(_message(c))
+            controls.append(c)
     return Recording(
         events,
         tuple(scene.keyboard.notes),
@@ -60,4 +66,11 @@ def play_live(plan, scene, port: str, chunk: float = CHUNK):
         float(sim.data.time),
         scene.timestep,
         {"wall": time.perf_counter() - wall0},
+        controls,
     )
+
+
+def _message(e: "NoteEvent | ControlEvent") -> mido.Message:
+    if isinstance(e, ControlEvent):
+        return mido.Message("control_change", control=e.control, value=e.value)
+    return mido.Message("note_on" if e.on else "note_off", note=e.note, velocity=e.velocity)

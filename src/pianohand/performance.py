@@ -174,12 +174,14 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tu
     if options.audio:
         perf.info["audio"] = render_audio(recording, outputs.path("audio"))
     if options.video and "qpos" in recording.info:
+        written = {ei for _, ei, _, _ in report.matches}
         render_video(
             scene,
             recording.info["qpos"],
             recording.info["frame_rate"],
             outputs.path("video"),
             progress=progress(len(recording.info["qpos"])) if progress else None,
+            sounding=[(a, b, p, k in written) for k, (a, b, p, _) in enumerate(recording.notes_played())],
         )
     return perf, scene
 
@@ -249,6 +251,7 @@ def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions
             for n in plan.notes
         ],
         "played": [{"onset": a, "offset": b, "pitch": p, "velocity": v} for a, b, p, v in rec.notes_played()],
+        "pedal": {"planned": [list(iv) for iv in plan.pedal], "played": [list(iv) for iv in rec.pedal()]},
     }
     data["metrics"].pop("matches", None)
     with atomic_open(path, "w") as fh:
@@ -271,10 +274,12 @@ def _practice(practice: Practice | None) -> dict | None:
 
 def plot_roll(plan: Plan, recording: Recording, path: str | Path) -> None:
     """Target (outlined) and played (filled, shaded by velocity) piano roll, as thesis
-    Fig. 4.13-4.15."""
+    Fig. 4.13-4.15; the sustain pedal played shaded behind the notes."""
     fig = Figure(figsize=(10, 4))
     ax = fig.subplots()
     cmap = matplotlib.colormaps["viridis"]
+    for a, b in recording.pedal():
+        ax.axvspan(a, b, color="0.92", zorder=0)
     for on, off, p, v in plan.expected():
         ax.add_patch(Rectangle((on, p - 0.45), off - on, 0.9, fill=False, edgecolor="0.3", lw=1.0))
     for on, off, p, v in recording.notes_played():

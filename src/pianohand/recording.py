@@ -1,4 +1,4 @@
-"""What a performance sounded: the keyboard's MIDI events and its key angles."""
+"""What a performance sounded: the keyboard's MIDI events (notes and the pedal) and its key angles."""
 
 from __future__ import annotations
 
@@ -8,7 +8,9 @@ import mido
 import numpy as np
 
 from pianohand.fileio import atomic_open
+from pianohand.keyboard.pedal import SUSTAIN, ControlEvent
 from pianohand.keyboard.sensing import NoteEvent
+from pianohand.score.pedal import Intervals, pedal_intervals, sustained
 
 MIDI_TICKS_PER_BEAT = 960
 MIDI_TEMPO = 500_000  # µs per beat (120 BPM): one tick is 1/1920 s
@@ -26,6 +28,7 @@ class Recording:
     duration: float
     timestep: float
     info: dict = field(default_factory=dict)
+    controls: list[ControlEvent] = field(default_factory=list)  # the pedal's CC64 changes
 
     def note_ons(self) -> list[NoteEvent]:
         return [e for e in self.events if e.on]
@@ -44,18 +47,34 @@ class Recording:
             out.append((on.time, self.duration, on.note, on.velocity))
         return sorted(out)
 
+    def pedal(self) -> Intervals:
+        """(down, up) times of the sustain pedal."""
+        changes = [(c.time, c.value) for c in self.controls if c.control == SUSTAIN]
+        return pedal_intervals(changes, self.duration)
+
+    def sounding(self) -> list[tuple[float, float, int, int]]:
+        """:meth:`notes_played` as they sounded: held on under the pedal as MIDI holds them."""
+        return sustained(self.notes_played(), self.pedal())
+
     def to_midi(self, channel: int = 0) -> mido.MidiFile:
-        """A type-0 MIDI file of the events (120 BPM, 1920 ticks per second)."""
+        """A type-0 MIDI file of the events, the pedal's as control changes (120 BPM, 1920
+        ticks per second)."""
         mid = mido.MidiFile(type=0, ticks_per_beat=MIDI_TICKS_PER_BEAT)
         track = mido.MidiTrack()
         mid.tracks.append(track)
         track.append(mido.MetaMessage("set_tempo", tempo=MIDI_TEMPO, time=0))
         ticks_per_second = MIDI_TICKS_PER_BEAT * 1_000_000 / MIDI_TEMPO
         last = 0
-        for e in sorted(self.events, key=lambda e: (e.time, e.on)):
-            tick = int(round(e.time * ticks_per_second))
-            kind = "note_on" if e.on else "note_off"
-            track.append(mido.Message(kind, note=e.note, velocity=e.velocity, channel=channel, time=tick - last))
+        # At one tick: note-offs, then the pedal, then note-ons.
+        messages = [(e.time, 2 if e.on else 0, e) for e in self.events] + [(c.time, 1, c) for c in self.controls]
+        for time, _, e in sorted(messages, key=lambda m: (m[0], m[1])):
+            tick = int(round(time * ticks_per_second))
+            if isinstance(e, ControlEvent):
+                msg = mido.Message("control_change", control=e.control, value=e.value, channel=channel)
+            else:
+                kind = "note_on" if e.on else "note_off"
+                msg = mido.Message(kind, note=e.note, velocity=e.velocity, channel=channel)
+            track.append(msg.copy(time=tick - last))
             last = tick
         end = int(round(self.duration * ticks_per_second))
         track.append(mido.MetaMessage("end_of_track", time=max(end - last, 0)))

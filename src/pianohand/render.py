@@ -22,6 +22,8 @@ from pianohand.errors import ConfigError, ModelNotFoundError
 from pianohand.fileio import atomic_open
 
 SAMPLE_RATE = 44_100
+WRITTEN_RGBA = (0.25, 0.80, 0.35, 1.0)  # a sounding key that plays a written note
+WRONG_RGBA = (0.90, 0.25, 0.20, 1.0)  # one that does not
 SOUNDFONTS = (
     "/usr/share/sounds/sf2/FluidR3_GM.sf2",
     "/usr/share/sounds/sf2/default-GM.sf2",
@@ -89,8 +91,9 @@ def write_wav(samples: np.ndarray, path: str | Path, rate: int = SAMPLE_RATE) ->
 
 
 def render_audio(recording, path: str | Path, soundfont: str | None = None, rate: int = SAMPLE_RATE) -> str:
-    """Write the recording's notes as a WAV file; returns which synthesizer made it."""
-    notes = recording.notes_played()
+    """Write the recording's notes as a WAV file, as they sound under its pedal; returns
+    which synthesizer made it."""
+    notes = recording.sounding()
     sf2 = soundfont or find_soundfont()
     if sf2 is not None:
         try:
@@ -116,8 +119,11 @@ def render_video(
     width: int = 640,
     height: int = 480,
     progress: Callable[[], None] | None = None,
+    sounding: Sequence[tuple[float, float, int, bool]] = (),
 ) -> None:
-    """Encode an MP4 of the scene at each row of ``qpos`` (the recording's frames)."""
+    """Encode an MP4 of the scene at each row of ``qpos`` (the recording's frames), the
+    camera following the hands; each key lights while it sounds (``sounding``: onset, offset,
+    pitch and whether it is a written note): WRITTEN_RGBA for a written note, WRONG_RGBA not."""
     try:
         import imageio.v2 as imageio  # noqa: PLC0415  (optional: pianohand[video])
     except ImportError:
@@ -132,24 +138,57 @@ def render_video(
         raise ModelNotFoundError(
             f"cannot render ({str(exc).splitlines()[0][:80]}): set MUJOCO_GL=egl on a machine without a display"
         ) from None
-    cam = mujoco.MjvCamera()  # from the front right, looking down at the fingers (follows the mount)
+    cam = mujoco.MjvCamera()  # from the front right, looking down at the fingers (follows the mounts)
     cam.lookat[:] = [0.0, 0.06, 0.03]
-    cam.distance, cam.azimuth, cam.elevation = 0.45, 150.0, -35.0
+    cam.azimuth, cam.elevation = 150.0, -35.0
+    slides = [(scene.qpos_adr(h.mount_joints[0]), h.home[0]) for h in scene.hands]
+    lights = KeyLights(scene, sounding)
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(f".{target.name}.tmp.mp4")
     try:
         with imageio.get_writer(str(tmp), fps=fps, codec="libx264", quality=7, macro_block_size=8) as writer:
-            for q in qpos:
+            for k, q in enumerate(qpos):
                 data.qpos[:] = q
                 mujoco.mj_forward(model, data)
-                cam.lookat[0] = data.qpos[scene.qpos_adr(scene.hand.mount_joints[0])] + scene.hand.home[0] + 0.03
+                xs = [data.qpos[adr] + home for adr, home in slides]
+                cam.lookat[0] = (min(xs) + max(xs)) / 2 + 0.03
+                cam.distance = 0.45 + 0.6 * (max(xs) - min(xs))
+                lights.show(k / fps)
                 renderer.update_scene(data, camera=cam)
                 writer.append_data(renderer.render())
                 if progress:
                     progress()
         os.replace(tmp, target)
     finally:
+        lights.reset()
         renderer.close()
         if tmp.exists():
             tmp.unlink()
+
+
+class KeyLights:
+    """Colours the keys of a scene's model while they sound (and restores them)."""
+
+    def __init__(self, scene, sounding: Sequence[tuple[float, float, int, bool]]):
+        self.model = scene.model
+        m = self.model
+        names = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g): g for g in range(m.ngeom)}
+        self.geoms = {
+            n: [g for i, g in ((i, names.get(f"key_{n}_{i}")) for i in range(4)) if g is not None]
+            for n in scene.keyboard.notes
+        }
+        self.rest = m.geom_rgba.copy()
+        self.sounding = sorted(sounding)
+
+    def show(self, t: float) -> None:
+        """The keys sounding at ``t`` lit, the others as they are."""
+        self.model.geom_rgba[:] = self.rest
+        for on, off, pitch, written in self.sounding:
+            if on > t:
+                break
+            if t < off:
+                self.model.geom_rgba[self.geoms.get(pitch, [])] = WRITTEN_RGBA if written else WRONG_RGBA
+
+    def reset(self) -> None:
+        self.model.geom_rgba[:] = self.rest

@@ -26,7 +26,9 @@ from pianohand.hand.shadow import prefix_for
 from pianohand.hand.table import FingerParts, finger_table
 from pianohand.keyboard.layout import Keyboard
 from pianohand.keyboard.mjcf import add_keyboard, key_joint_name, key_site_name
+from pianohand.keyboard.pedal import PEDAL, PEDAL_DROP
 from pianohand.keyboard.sensing import VelocitySensing
+from pianohand.room import add_room
 
 #: Physics step (s). 1 ms resolves a 2 m/s key stroke across the 5 mm switch gap in
 #: 2.5 steps and keeps the stiff key stops and hardened hand contacts stable.
@@ -131,6 +133,8 @@ class Scene:
         self.key_joint_ids = np.array([self.joint_id(key_joint_name(n)) for n in notes])
         self.key_qpos_adr = model.jnt_qposadr[self.key_joint_ids]
         self.key_site_ids = np.array([self.site_id(key_site_name(n)) for n in notes])
+        self.pedal_qpos_adr = self.qpos_adr(PEDAL)
+        self.pedal_actuator = self.actuator_id(PEDAL)
 
     @classmethod
     def default(cls, keyboard: str = "full", hand: str = "builtin") -> "Scene":
@@ -352,14 +356,7 @@ def build_scene(
         spec.option.sleep_tolerance = SLEEP_TOLERANCE
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
-    spec.worldbody.add_light(
-        name="top",
-        pos=[0.0, -0.3, 1.5],
-        dir=[0.0, 0.2, -1.0],
-        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
-        castshadow=False,
-    )
-
+    add_room(spec, floor_z=pose.z - PEDAL_DROP)
     add_keyboard(spec, kb, pos=tuple(pose.frame_origin(kb)), yaw=pose.yaw)
 
     for one, its_mount, home in placed:

@@ -23,6 +23,7 @@ from mujoco import rollout
 
 from pianohand.errors import ConfigError, SimulationError
 from pianohand.hand.rail import HANDS_CONTACT
+from pianohand.keyboard.pedal import ControlEvent, PedalSensor
 from pianohand.keyboard.sensing import KeySensor, NoteEvent
 from pianohand.recording import KeyAngles, Recording
 from pianohand.scene import Scene
@@ -57,6 +58,7 @@ class Simulator:
         self.chunk_steps = max(1, int(round(chunk_seconds / scene.timestep)))
         self.sensor = KeySensor(scene.keyboard, scene.sensing)
         self.sensor.reset(self.data.time, scene.key_angles(self.data))
+        self.pedal = PedalSensor()
         self._nstate = mujoco.mj_stateSize(self.model, _STATE)
         self._qpos0 = 1  # state layout: time, qpos, qvel, ...
         self._vel_pairs = np.array(sorted(scene.velocity_actuators.items()), dtype=int).reshape(-1, 2)
@@ -81,7 +83,7 @@ class Simulator:
             self._touching = bool(touching[-1])
         return [float(x) for x in t[touching & ~before]]
 
-    def _recording(self, events, times, angles, start: float) -> Recording:
+    def _recording(self, events, times, angles, start: float, controls: list[ControlEvent]) -> Recording:
         return Recording(
             events=events,
             notes=tuple(self.scene.keyboard.notes),
@@ -90,6 +92,7 @@ class Simulator:
             duration=float(self.data.time),
             timestep=self.scene.timestep,
             info={"start": start},
+            controls=controls,
         )
 
     def feed_forward(self, times: np.ndarray, ctrl: np.ndarray) -> np.ndarray | None:
@@ -163,6 +166,8 @@ class Simulator:
         nsteps = int(round(total / self.scene.timestep))
         abs_times = times + start
         events: list[NoteEvent] = []
+        changes: list[ControlEvent] = []  # the pedal's
+        pedal = self.scene.pedal_qpos_adr + self._qpos0
         touches: list[float] = []
         sample_every = max(1, int(round(1.0 / (self.control_rate * self.scene.timestep))))
         kept, frames = KeyAngles(self.scene.keyboard.n_keys), []
@@ -192,6 +197,7 @@ class Simulator:
             self._check(float(t[-1]), d.qpos)
             angles = states[:, adr]
             events += self.sensor.feed(t, angles)
+            changes += self.pedal.feed(t, states[:, pedal])
             if self._contact is not None:
                 touches += self._touches(t, sensed[0, :, self._contact] > 0)
             # Copies: a view would keep the chunk's whole physics state alive (memory grows with it).
@@ -201,7 +207,7 @@ class Simulator:
                 frames.append(states[steps % frame_every == 0, self._qpos0 : self._qpos0 + m.nq])
             done += n
         mujoco.mj_forward(m, d)
-        rec = self._recording(events, *kept.arrays(), start)
+        rec = self._recording(events, *kept.arrays(), start, changes)
         if self._contact is not None:
             rec.info["hands_touched"] = touches
         if frame_every:
@@ -221,9 +227,11 @@ class Simulator:
         every = max(1, int(round(1.0 / (self.control_rate * dt))))
         adr = self.scene.key_qpos_adr
         events: list[NoteEvent] = []
+        controls: list[ControlEvent] = []
         kept = KeyAngles(adr.size)
         buf_t = np.empty(every)
         buf_q = np.empty((every, adr.size))
+        buf_p = np.empty(every)
         for k in range(nsteps):
             i = k % every
             if i == 0:
@@ -236,15 +244,22 @@ class Simulator:
             mujoco.mj_step(m, d)
             buf_t[i] = d.time
             buf_q[i] = d.qpos[adr]
+            buf_p[i] = d.qpos[self.scene.pedal_qpos_adr]
             if i == every - 1 or k == nsteps - 1:
                 self._check(float(d.time), d.qpos)
                 events += self.sensor.feed(buf_t[: i + 1], buf_q[: i + 1])
+                controls += self.pedal.feed(buf_t[: i + 1], buf_p[: i + 1])
                 kept.add(buf_t[:1], buf_q[:1])
-        return self._recording(events, *kept.arrays(), start)
+        return self._recording(events, *kept.arrays(), start, controls)
 
     def finish(self) -> list[NoteEvent]:
-        """Note-offs for keys still sounding now (call at the end of a performance)."""
+        """Note-offs for keys still sounding now (call at the end of a performance; the
+        pedal's release: :meth:`finish_pedal`)."""
         return self.sensor.finish(float(self.data.time))
+
+    def finish_pedal(self) -> list[ControlEvent]:
+        """The pedal's release now if it is still down (at the end of a performance)."""
+        return self.pedal.finish(float(self.data.time))
 
 
 def initial_data(plan, scene: Scene) -> mujoco.MjData:
@@ -270,5 +285,6 @@ def simulate(plan, scene: Scene, frame_rate: float | None = None) -> Recording:
     t0 = time.perf_counter()
     rec = sim.track(plan.times, plan.ctrl, duration=float(plan.times[-1]), frame_rate=frame_rate)
     rec.events += sim.finish()
+    rec.controls += sim.finish_pedal()
     rec.info["wall"] = time.perf_counter() - t0
     return rec

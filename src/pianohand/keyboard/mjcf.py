@@ -1,4 +1,5 @@
-"""MuJoCo model of a keyboard: hinged, spring-loaded keys with hard stops, and a case."""
+"""MuJoCo model of a keyboard: hinged, spring-loaded keys with hard stops, a case and the
+sustain pedal (:mod:`~pianohand.keyboard.pedal`)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import numpy as np
 
 from pianohand import collision
 from pianohand.keyboard.layout import Key, Keyboard
+from pianohand.keyboard.pedal import add_pedal
 
 GRAVITY = 9.81
 WHITE_RGBA = (0.95, 0.94, 0.90, 1.0)
@@ -103,6 +105,7 @@ def add_keyboard(
             group=4,
         )
     _add_case(root, keyboard)
+    add_pedal(spec, root, keyboard)
     return root
 
 

@@ -4,17 +4,17 @@ Stages, in order: chords and hand positions (:mod:`~pianohand.plan.chords`), the
 (:mod:`~pianohand.plan.poses`, repaired or rehearsed where needed:
 :mod:`~pianohand.plan.placement`), the moves between them (:mod:`~pianohand.plan.moves`),
 what the hand needs in time and the tempo factor (:mod:`~pianohand.plan.tempo`), the notes'
-times (:mod:`~pianohand.plan.schedule`) and the sampled reference
-(:mod:`~pianohand.plan.reference`).
+times (:mod:`~pianohand.plan.schedule`), the sampled reference (:mod:`~pianohand.plan.reference`)
+and the sustain pedal (:mod:`~pianohand.plan.pedal`).
 
 Tempo: ``tempo="score"`` plays the written times; where the hand cannot meet one, that
 chord comes later by as much as the hand needs, and the plan's adjustments say where, why and
 by how much (``strict`` fails at the first such place instead). A number plays at that many
 BPM the same way. ``uniform`` slows the whole piece by one factor instead, just enough for
-every segment (the thesis' trajectory scaling); ``"max"`` plays uniformly as fast as the
-hand can. Without ``scaling`` (the thesis' execution without trajectory scaling, Fig. 4.8
-and 4.15), each chord is played as soon as the hand can after the one before, whatever the
-score's rhythm. ``Plan.tempo_factor`` is the played length over the written length.
+every segment (the thesis' trajectory scaling); ``"max"`` plays uniformly as fast as the hand
+can. Without ``scaling`` (the thesis' execution without trajectory scaling, Fig. 4.8 and 4.15),
+each chord is played as soon as the hand can after the one before, whatever the score's
+rhythm. ``Plan.tempo_factor`` is the played length over the written length.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ from pianohand.plan.durations import CONTROL_RATE
 from pianohand.plan.hand_press import HandPresser
 from pianohand.plan.joints import ActuatorMap, JointMap
 from pianohand.plan.moves import Mover
+from pianohand.plan.pedal import Pedalling
 from pianohand.plan.placement import Placer
 from pianohand.plan.poses import PoseChooser
 from pianohand.plan.reference import Reference
@@ -56,10 +57,9 @@ AUTO_REHEARSE = 32  # chords off their press poses up to which a piece is rehear
 
 @dataclass(frozen=True, eq=False)
 class Staged:
-    """A piece staged for one hand (:meth:`~pianohand.plan.Planner.stage`): fitted to the
-    keyboard, fingered and built, with this hand's own timeline and the places it slowed
-    (a second hand paces both anew: :mod:`~pianohand.plan.two_hands`); ``timing`` is
-    (want, strict, scaling, uniform)."""
+    """A piece staged for one hand (:meth:`Planner.stage`): fitted, fingered and built, with its
+    own timeline and the places it slowed (a second hand paces both anew:
+    :mod:`~pianohand.plan.two_hands`); ``timing``: (want, strict, scaling, uniform)."""
 
     score: Score
     built: Build
@@ -115,6 +115,7 @@ class Planner:
         self.strokes = Strokes(self.rehearser, self.lift_time)
         placer = Placer(self.chooser, self.repairs, self.press, self.strokes)
         self.builder = Builder(placer, self.mover, self.press, self.lift_time)
+        self.pedalling = Pedalling(scene, self.control_rate)
 
     def plan(
         self,
@@ -138,7 +139,7 @@ class Planner:
         chords off their press poses, both are built again, rehearsed: up to four builds."""
         t0 = time.perf_counter()
         staged = self.stage(score, tempo, strict, scaling, uniform, corrections)
-        return self.finish(staged, staged.timeline, staged.slowed, t0=t0)
+        return self.pedalling.apply(self.finish(staged, staged.timeline, staged.slowed, t0=t0), score)
 
     def stage(
         self,
@@ -177,8 +178,8 @@ class Planner:
         origin: float | None = None,
         t0: float | None = None,
     ) -> Plan:
-        """The plan of a staged piece played at ``timeline`` (``origin``: the plan time of
-        written time 0, when another hand shares the timeline; ``t0``: when planning began)."""
+        """The plan of a staged piece played at ``timeline`` (``origin``: the plan time of written
+        time 0, when another hand shares the timeline; ``t0``: when planning began; no pedal)."""
         t0 = time.perf_counter() if t0 is None else t0
         built, score = staged.built, staged.score
         planned = schedule(built, timeline, self.lift_time, origin)
@@ -277,7 +278,7 @@ class Planner:
 
     @staticmethod
     def _length(built: Build, want: float | None, uniform: bool) -> float:
-        """How long ``built`` plays, in tempo factors (uniform or as fast as it can) or seconds."""
+        """How long ``built`` plays: in tempo factors (uniform or as fast as it can), or in s."""
         if want is None or uniform:
             return built.fastest
         onsets = np.array([c.onset for c in built.chords])
@@ -295,6 +296,5 @@ def plan_performance(
     uniform: bool = False,
 ) -> Plan:
     """Plan ``score`` on ``scene`` (see :class:`Planner`)."""
-    return Planner(scene, press_model, rehearse=rehearse).plan(
-        score, tempo=tempo, strict=strict, scaling=scaling, uniform=uniform
-    )
+    planner = Planner(scene, press_model, rehearse=rehearse)
+    return planner.plan(score, tempo=tempo, strict=strict, scaling=scaling, uniform=uniform)

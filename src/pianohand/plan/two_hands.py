@@ -64,6 +64,7 @@ class TwoHandPlanner:
         self.joint_names = tuple(n for p in self.planners.values() for n in p.ik.joint_names)
         self._given_up: dict[tuple, tuple[dict, bool]] = {}
         self.actuators = ActuatorMap.of(scene, self.joint_names)
+        self.pedalling = self.planners["right"].pedalling  # one pedal, one scene
 
     def parts(self, score: Score, given_up: dict | None = None) -> tuple[dict[str, Score], list[Skip]]:
         """Each hand's notes (hands given or split, then as ``given_up`` says where the hands
@@ -117,7 +118,7 @@ class TwoHandPlanner:
                 failed = exc
                 continue
             self._given_up[score.notes] = (given_up, handoff)
-            return plan
+            return self.pedalling.apply(plan, score)
         assert failed is not None
         raise failed
 

@@ -156,6 +156,7 @@ class Plan:
     untrained_chords: int = 0  # chords whose fingers do not all stand in their press poses
     rehearsed: bool = False  # those chords were rehearsed
     hand_presses: Mapping[int, HandPress] = field(default_factory=dict)  # chord index -> its hand press
+    pedal: tuple[tuple[float, float], ...] = ()  # (down, up) plan times of the sustain pedal
 
     @property
     def played_tempo(self) -> float:

@@ -22,6 +22,7 @@ from pianohand.bounds import MAX_NOTES, MAX_SECONDS, MAX_TICKS, length_text
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_input
 from pianohand.score.hands import track_hands
+from pianohand.score.pedal import SUSTAIN_CC, Intervals, pedal_intervals
 from pianohand.score.score import Note, Score
 from pianohand.values import integer
 
@@ -117,6 +118,17 @@ def read_midi(path: str | Path) -> MidiFile:
     return MidiFile(path, mf, pm)
 
 
+def _channel_pedal(mf: mido.MidiFile, path: Path, channel: int, end: float) -> Intervals:
+    """The sustain pedal of one MIDI channel."""
+    changes = [
+        (t, msg.value)
+        for messages in _timelines(mf)
+        for _, t, msg in _timeline(messages, mf.ticks_per_beat, path)
+        if msg.type == "control_change" and msg.channel == channel and msg.control == SUSTAIN_CC
+    ]
+    return pedal_intervals(changes, end)
+
+
 def _channel_notes(mf: mido.MidiFile, path: Path, channel: int) -> list[Note]:
     """Notes of one MIDI channel (pretty_midi does not keep channels), in seconds: a note
     sounding again before its note-off ends where the new one begins."""
@@ -157,7 +169,8 @@ def load_midi(path: str | Path, track: "int | str | None" = None, channel: int |
     """Notes of a MIDI file, drums ignored. ``track`` picks an instrument by index or name
     (default: all non-drum instruments), ``channel`` a MIDI channel (0-15; 9 is allowed:
     asking for the drums by number is deliberate); not both. With every track, the notes
-    get the hand their track stands for (:func:`~pianohand.score.hands.track_hands`)."""
+    get the hand their track stands for (:func:`~pianohand.score.hands.track_hands`). The
+    sustain pedal (CC64) comes with the notes: the chosen tracks' or channel's."""
     if track is not None and channel is not None:
         raise ConfigError("--track and --channel both choose the notes to play: give one of them")
     if channel is not None:
@@ -166,8 +179,11 @@ def load_midi(path: str | Path, track: "int | str | None" = None, channel: int |
     path = midi.path
     if channel is not None:
         notes = _channel_notes(midi.mido, path, channel)
+        end = max((n.offset for n in notes), default=0.0)
+        pedal = _channel_pedal(midi.mido, path, channel, end)
     else:
-        instruments = [i for i in _instruments(midi.pretty, path, track) if i.notes]
+        chosen = _instruments(midi.pretty, path, track)
+        instruments = [i for i in chosen if i.notes]
         hands = track_hands(
             [i.name for i in instruments], [float(np.mean([n.pitch for n in i.notes])) for i in instruments]
         )
@@ -176,6 +192,10 @@ def load_midi(path: str | Path, track: "int | str | None" = None, channel: int |
             for inst, hand in zip(instruments, hands)
             for n in inst.notes
         ]
+        # The pedal of the tracks played: one piano's, whichever track carries it.
+        end = max((n.offset for n in notes), default=0.0)
+        changes = [(c.time, c.value) for i in chosen for c in i.control_changes if c.number == SUSTAIN_CC]
+        pedal = pedal_intervals(changes, end)
     notes = [n for n in notes if n.offset > n.onset]
     if not notes:
         where = " in that track" if track is not None else f" on channel {channel}" if channel is not None else ""
@@ -189,4 +209,5 @@ def load_midi(path: str | Path, track: "int | str | None" = None, channel: int |
         tempo_times=tuple(float(t) for t in times),
         tempi=tuple(float(t) for t in tempi),
         source=str(path),
+        pedal=pedal,
     )

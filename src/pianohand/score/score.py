@@ -13,6 +13,7 @@ from typing import Sequence
 import numpy as np
 
 from pianohand.keyboard.notes import note_name
+from pianohand.score.pedal import Intervals
 
 #: The kinds of reason a note is skipped for.
 SKIP_KINDS = (
@@ -59,7 +60,7 @@ class Skip:
 
 @dataclass(frozen=True)
 class Score:
-    """Notes sorted by (onset, pitch), with the tempo map and what loading skipped."""
+    """Notes sorted by (onset, pitch), with the tempo map, the sustain pedal and what loading skipped."""
 
     notes: tuple[Note, ...]
     name: str = "score"
@@ -69,6 +70,7 @@ class Score:
     source: str = ""
     refingered: tuple[Note, ...] = ()  # notes as given whose fingers cannot play them: fingered anew
     info: dict = field(default_factory=dict)
+    pedal: Intervals = ()  # (down, up) s of the sustain pedal (:mod:`~pianohand.score.pedal`)
 
     def __post_init__(self) -> None:
         notes = tuple(sorted(self.notes, key=lambda n: (n.onset, n.pitch)))

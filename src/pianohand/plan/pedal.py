@@ -1,0 +1,90 @@
+"""Playing the score's sustain pedal: its changes at the plan's times, on the pedal's servo.
+
+The score gives the pedal in written time; the plan plays the notes at its own times (the
+tempo, and every place slowed for the hand), so each pedal change is moved with the notes
+around it: linearly between the written onsets of the planned notes, at the plan's tempo
+factor before the first and after the last. The servo is commanded a measured lead before
+each change (:meth:`Pedalling.leads`: the time from the command to the switch, simulated
+once per scene), on the control grid, so the pedal's CC64 sounds when the plan says.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from pianohand.keyboard.pedal import pedal_angle
+from pianohand.plan.grid import resample
+from pianohand.plan.types import Plan
+from pianohand.scene import Scene
+from pianohand.score.pedal import Intervals
+from pianohand.score.score import Score
+from pianohand.sim import Simulator
+
+PUSH = 1.25  # the servo's target when down, in pedal travels (it presses the lever onto its stop)
+TAIL = 0.2  # s the plan runs on after the pedal's last release
+PROBE = 0.3  # s the pedal is held down, and then up, when its leads are measured
+
+
+def played(plan: Plan, written: np.ndarray) -> np.ndarray:
+    """The plan times of ``written`` times (see the module doc)."""
+    w = np.array([n.note.onset for n in plan.notes])
+    p = np.array([n.onset for n in plan.notes])
+    w, first = np.unique(w, return_index=True)
+    p = p[first]
+    rate = plan.tempo_factor
+    inside = np.interp(written, w, p)
+    before = p[0] + rate * (written - w[0])
+    after = p[-1] + rate * (written - w[-1])
+    return np.where(written < w[0], before, np.where(written > w[-1], after, inside))
+
+
+class Pedalling:
+    """The pedal's part of the plans of one scene."""
+
+    def __init__(self, scene: Scene, rate: float):
+        self.scene = scene
+        self.rate = rate
+        self._leads: tuple[float, float] | None = None
+
+    def leads(self) -> tuple[float, float]:
+        """How long after its servo is commanded down (up) the pedal's switch closes (opens), s."""
+        if self._leads is None:
+            dt = 1.0 / self.rate
+            k = np.array([0, 9, 10, 10 + round(PROBE / dt) - 1, 10 + round(PROBE / dt), 10 + 2 * round(PROBE / dt)])
+            times = k * dt
+            sim = Simulator(self.scene, control_rate=self.rate)
+            ctrl = np.tile(sim.scene.hold_ctrl(sim.data), (k.size, 1))
+            ctrl[2:4, self.scene.pedal_actuator] = PUSH * pedal_angle()
+            rec = sim.track(times, ctrl)
+            down, up = rec.pedal()[0]
+            self._leads = (down - times[2], up - times[4])
+        return self._leads
+
+    def apply(self, plan: Plan, score: Score) -> Plan:
+        """``plan`` with ``score``'s pedal played (the plan itself when the score has none)."""
+        if not score.pedal or not plan.notes:
+            return plan
+        down_lead, up_lead = self.leads()
+        changes = played(plan, np.array(score.pedal, dtype=float).ravel()).reshape(-1, 2)
+        dt = 1.0 / self.rate
+        first = max(1, int(np.ceil(down_lead / dt)))
+        on = np.maximum(np.round((changes[:, 0] - down_lead) / dt).astype(int), first)
+        off = np.round((changes[:, 1] - up_lead) / dt).astype(int)
+        keep = off > on
+        on, off = on[keep], off[keep]
+        if not on.size:
+            return plan
+        kept = np.round(plan.times / dt).astype(int)
+        last = max(int(kept[-1]), int(off.max()) + round(TAIL / dt))
+        index = np.unique(np.concatenate([kept, on - 1, on, off - 1, off, [last]]))
+        times = index * dt
+        q = resample(plan.times, plan.q, times)
+        ctrl = resample(plan.times, plan.ctrl, times)
+        down = np.zeros(index.size, bool)
+        for a, b in zip(on, off):
+            down |= (index >= a) & (index < b)
+        ctrl[:, self.scene.pedal_actuator] = np.where(down, PUSH * pedal_angle(), 0.0)
+        pedal: Intervals = tuple((float(a * dt + down_lead), float(b * dt + up_lead)) for a, b in zip(on, off))
+        return replace(plan, times=times, q=q, ctrl=ctrl, pedal=pedal)
