@@ -20,6 +20,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from pianohand.assets import asset
 from pianohand.errors import ConfigError
 from pianohand.evaluation import Report, evaluate
 from pianohand.fileio import atomic_open
@@ -40,7 +41,7 @@ from pianohand.score.score import Score, fit_to_range
 from pianohand.sim import Recording
 from pianohand.version import __version__
 
-DEFAULT_SONG = Path(__file__).resolve().parents[2] / "assets" / "songs" / "alle_meine_entchen.mid"
+DEFAULT_SONG = asset("songs", "alle_meine_entchen.mid")
 KEYBOARD_MARGIN = 7  # semitones simulated beyond a piece's lowest and highest notes (the hand's reach past its key)
 LOWEST, HIGHEST = 21, 108  # the 88-key piano
 

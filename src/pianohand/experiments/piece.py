@@ -16,14 +16,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from pathlib import Path
 
+from pianohand.assets import asset
 from pianohand.experiments.base import Experiment, Settings, Stage, figure, save, select
 from pianohand.score.fingering import assign_fingers
 from pianohand.score.load import load_score
 from pianohand.score.score import Score
 
-SONG = Path(__file__).resolve().parents[3] / "assets" / "songs" / "alle_meine_entchen.mid"
+SONG = asset("songs", "alle_meine_entchen.mid")
 BPM_STEP = 5.0
 THESIS = {"no_thumb_bpm": 85, "thumb": "about half the no-thumb tempo (the piece takes almost twice as long)"}
 SLOWEST = 30.0  # BPM: a variant that misses notes even this slowly has no tempo with F1 = 1.0

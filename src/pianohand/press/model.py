@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from pianohand.assets import asset
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_input
 from pianohand.hand.fingers import FINGERS, parse_finger
@@ -206,7 +207,7 @@ class PressModel:
 
 def default_model_path(hand: str = "builtin") -> Path:
     base = os.environ.get("PIANOHAND_MODELS")
-    folder = Path(base) if base else Path(__file__).resolve().parents[3] / "assets" / "models"
+    folder = Path(base) if base else asset("models")
     return folder / f"press_{hand}.pt"
 
 

@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pianohand.assets import asset
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import MIRROR, REFERENCE_KEYS
 from pianohand.keyboard.notes import is_black, note_name, white_ordinal
@@ -90,7 +91,7 @@ class Spans:
     def default(cls, hand: str = "builtin") -> "Spans":
         """The shipped reach table of ``hand`` (``assets/reach/<hand>.csv``); the built-in
         hand's for a hand without one."""
-        folder = Path(__file__).resolve().parents[3] / "assets" / "reach"
+        folder = asset("reach")
         path = folder / f"{hand}.csv"
         return cls.from_reach_csv(path if path.is_file() else folder / "builtin.csv")
 
