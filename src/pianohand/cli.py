@@ -3,19 +3,22 @@
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Optional
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.progress import track as track_progress
 from rich.table import Table
 from rich.text import Text
 
 from pianohand import values
+from pianohand.batch import Batch, evaluate_repertoire
 from pianohand.errors import PianohandError
 from pianohand.experiments import EXPERIMENTS, Settings
 from pianohand.experiments import experiment as find_experiment
@@ -43,6 +46,7 @@ from pianohand.press.model import PressModel
 from pianohand.press.train import TrainSettings, check_alike, merged, train
 from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
 from pianohand.scene import build_scene
+from pianohand.summary import summary
 from pianohand.version import __version__
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="A simulated Shadow Hand that plays the piano.")
@@ -217,8 +221,10 @@ def collect(
     fingers: str = typer.Option("th,ff,mf,rf,lf", help="Fingers, comma-separated (1-5 or th..lf)."),
     keys: str = typer.Option("C4,D4,E4,F4,G4", help="Keys, comma-separated."),
     seed: int = typer.Option(0, min=0, help="Seed: attempt i draws from (seed, i)."),
-    workers: int = typer.Option(1, min=1, max=256, help="Processes."),
+    workers: int = typer.Option(1, min=1, max=256, help="Processes (with --ray and no cluster: a local Ray's CPUs)."),
     resume: bool = typer.Option(False, "--resume", help="Continue an existing file made with the same settings."),
+    ray: bool = typer.Option(False, "--ray", help="Press on Ray: RAY_ADDRESS's cluster, else a local Ray."),
+    ray_address: Optional[str] = typer.Option(None, help="Press on the Ray cluster at this address."),
     keyboard: str = typer.Option("53-72", help="Keyboard range to simulate (the keys are the same on every preset)."),
     hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
     j2_range: Optional[str] = typer.Option(None, help="J2 targets drawn uniformly from LOW,HIGH (rad; default 0,π/2)."),
@@ -254,7 +260,9 @@ def collect(
         done = len(existing_attempts(out)) if resume and Path(out).is_file() and Path(out).stat().st_size else 0
         with _progress() as bar:
             task = bar.add_task("pressing", total=count, completed=min(done, count))
-            for _ in run_collect(out, settings, count, workers=workers, resume=resume):
+            for _ in run_collect(
+                out, settings, count, workers=workers, resume=resume, ray=ray, ray_address=ray_address
+            ):
                 bar.advance(task)
     except PianohandError as exc:
         _fail(exc)
@@ -464,6 +472,66 @@ def play(
     if "audio" in perf.info:
         console.print(f"audio by the {perf.info['audio']}")
     console.print(f"wrote {', '.join(str(p) for p in perf.files.values())}")
+
+
+@app.command()
+def evaluate(
+    paths: list[str] = typer.Argument(..., help="MIDI files and folders of them (searched recursively)."),
+    out: str = typer.Option("pianohand-out/evaluate", help="Folder for the results and each piece's outputs."),
+    workers: int = typer.Option(os.cpu_count() or 1, min=1, help="Local worker processes (default: the cores)."),
+    ray: bool = typer.Option(False, "--ray", help="Run on Ray: RAY_ADDRESS's cluster, else a local Ray."),
+    ray_address: Optional[str] = typer.Option(None, help="Run on the Ray cluster at this address."),
+    timeout: Optional[float] = typer.Option(
+        None, help="Seconds a piece may take before it is stopped (its row says so)."
+    ),
+    resume: bool = typer.Option(False, "--resume", help="Go on with an interrupted run: skip the pieces with rows."),
+    tempo: str = typer.Option("score", help="As `pianohand play --tempo`."),
+    practice: int = typer.Option(PRACTICE_RUNS, min=1, max=MAX_PRACTICE_RUNS, help="As `pianohand play --practice`."),
+    hand: str = typer.Option("builtin", help="Hand model: builtin or menagerie."),
+    hands: str = typer.Option("auto", help="As `pianohand play --hands`."),
+    keyboard: str = typer.Option("auto", help="As `pianohand play --keyboard`."),
+    model: Optional[str] = typer.Option(None, help="Press model file (default: the shipped one for the hand)."),
+    rolls: bool = typer.Option(False, "--rolls", help="Write each piece's piano roll (roll.png) too."),
+) -> None:
+    """Play every MIDI file under PATHS as `pianohand play` would, in parallel; write each
+    piece's outputs, results.csv and results.jsonl (a row as each piece ends), and summary.md."""
+    try:
+        options = PlayOptions(
+            tempo=values.tempo(tempo), practice=practice, hand=hand, hands=hands, keyboard=keyboard, model=model
+        )
+        batch = Batch(workers=workers, ray=ray, ray_address=ray_address, timeout=timeout, resume=resume)
+        with Progress(
+            "[progress.description]{task.description}",
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[rate]}"),
+            TimeRemainingColumn(),
+            console=err_console,
+        ) as bar:
+
+            def progress(total: int, done: int):
+                task = bar.add_task("pieces", total=total, completed=done, rate="")
+                t0, notes = time.perf_counter(), [0]
+
+                def tick(result) -> None:
+                    notes[0] += result.notes
+                    rate = f"{notes[0] / (time.perf_counter() - t0):.0f} notes/s"
+                    bar.update(task, advance=1, rate=rate, description=result.piece.split("/")[-1][:24])
+
+                return tick
+
+            done = evaluate_repertoire(
+                paths, out, replace(options, plot="roll.png") if rolls else options, batch, progress
+            )
+    except PianohandError as exc:
+        _fail(exc)
+    t = Table(title=f"{len(done.rows)} pieces ({done.skipped} from an earlier run) in {done.wall:.1f} s")
+    t.add_column("measure")
+    t.add_column("value")
+    for k, v in summary(done.rows):
+        t.add_row(k, v)
+    console.print(t)
+    console.print(f"wrote {Path(out) / 'results.csv'}, {Path(out) / 'results.jsonl'} and {done.summary}")
 
 
 @app.command()

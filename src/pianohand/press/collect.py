@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 
 from pianohand.bounds import MAX_PRESS_SECONDS
+from pianohand.cluster import ordered, ray_session
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_text
 from pianohand.hand.fingers import REFERENCE_KEYS, Finger, parse_finger
@@ -340,14 +341,24 @@ def existing_attempts(path: str | Path) -> set[int]:
 
 
 def collect(
-    path: str | Path, settings: CollectSettings, count: int, workers: int = 1, resume: bool = False, chunk: int = 32
+    path: str | Path,
+    settings: CollectSettings,
+    count: int,
+    workers: int = 1,
+    resume: bool = False,
+    chunk: int = 32,
+    ray: bool = False,
+    ray_address: str | None = None,
 ) -> Iterator[int]:
     """Append ``count`` attempts to the CSV at ``path``, yielding after each written row
     (for a progress bar). Rows are flushed as they are made, so an interruption loses at
     most the attempts in flight; ``resume`` continues a file made with the same settings.
 
     With ``workers > 1`` the attempts run in spawned processes: call it from a script's
-    ``if __name__ == "__main__":`` block (as for any multiprocessing code)."""
+    ``if __name__ == "__main__":`` block (as for any multiprocessing code). With ``ray`` (or
+    ``ray_address``) they run as Ray tasks of ``chunk`` attempts (:mod:`~pianohand.cluster`;
+    a local Ray has ``workers`` CPUs). Attempt i draws from (seed, i) wherever it runs, and
+    the rows are written in the attempts' order: the same file either way."""
     path = Path(path)
     if count < 1:
         raise ConfigError(f"count must be ≥ 1, got {count}")
@@ -382,12 +393,16 @@ def collect(
                 fh.flush()
                 yield 1
 
-        if workers == 1 or len(todo) < 2 * chunk:
+        batches = [(settings, todo[k : k + chunk]) for k in range(0, len(todo), chunk)]
+        if ray or ray_address:
+            with ray_session(ray_address, workers) as session:
+                for rows in ordered(session, _worker, [(b,) for b in batches]):
+                    yield from emit(rows)
+        elif workers == 1 or len(todo) < 2 * chunk:
             presser = Presser(build_scene(keyboard=settings.keyboard, hand=settings.hand), settings)
             for i in todo:
                 yield from emit([presser.press(draw(settings, i)).row()])
         else:
-            batches = [(settings, todo[k : k + chunk]) for k in range(0, len(todo), chunk)]
             ctx = multiprocessing.get_context("spawn")
             with ctx.Pool(workers) as pool:
                 for rows in pool.imap(_worker, batches):
