@@ -124,5 +124,7 @@ def test_ray_gives_the_figures_of_local_workers(folder, two_workers, tmp_path):
 
 def test_results_rows_are_json(two_workers):
     out, _ = two_workers
-    rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    text = (out / "results.jsonl").read_text()
+    rows = [json.loads(line) for line in text.splitlines()]
     assert {r["status"] for r in rows} == {"ok", "error"}
+    assert "NaN" not in text and any(r["f1"] is None for r in rows)  # standard JSON: a figure not measured is null

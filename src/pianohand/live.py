@@ -1,5 +1,5 @@
-"""Live MIDI: the keyboard's events (notes and the pedal) sent to a MIDI output port as the simulation runs,
-paced to real time (mido with python-rtmidi: ``pip install 'pianohand[midi]'``)."""
+"""Live MIDI: the keyboard's events (notes and the pedal) sent to a MIDI output port as the
+simulation runs, paced to real time (mido with python-rtmidi: ``pip install 'pianohand[midi]'``)."""
 
 from __future__ import annotations
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 import time
 import traceback
@@ -132,7 +133,8 @@ def finished(out: str | Path) -> list[Result]:
     rows = []
     for line in path.read_text().splitlines():
         try:
-            rows.append(Result(**json.loads(line)))
+            d = json.loads(line)
+            rows.append(Result(**{k: float("nan") if v is None else v for k, v in d.items()}))
         except (json.JSONDecodeError, TypeError):
             continue
     return rows
@@ -171,4 +173,6 @@ class Results:
 
 
 def _line(r: Result) -> str:
-    return json.dumps(asdict(r), allow_nan=True) + "\n"
+    """A row as one line of standard JSON (a figure not measured: null)."""
+    d = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in asdict(r).items()}
+    return json.dumps(d, allow_nan=False) + "\n"
