@@ -17,7 +17,9 @@ from typer.testing import CliRunner
 
 from pianohand.batch import Batch, evaluate_repertoire
 from pianohand.cli import app
+from pianohand.errors import ConfigError
 from pianohand.performance import PlayOptions, play
+from pianohand.repertoire import pieces
 
 SONGS = Path(__file__).resolve().parents[1] / "assets" / "songs"
 FIGURES = ("status", "notes", "f1", "f1_plan", "tempo_factor", "onset_median_ms", "velocity_mae", "skipped")
@@ -128,3 +130,11 @@ def test_results_rows_are_json(two_workers):
     rows = [json.loads(line) for line in text.splitlines()]
     assert {r["status"] for r in rows} == {"ok", "error"}
     assert "NaN" not in text and any(r["f1"] is None for r in rows)  # standard JSON: a figure not measured is null
+
+
+def test_pieces_are_named_under_their_folder_even_the_current_one(folder, monkeypatch):
+    monkeypatch.chdir(folder)
+    names = [p.name for p in pieces(["."])]
+    assert names == [f"{folder.name}/{n}" for n in ("alle_meine_entchen", "c_major_scale", "nested/broken", "trill")]
+    with pytest.raises(ConfigError, match="does not exist"):
+        pieces(["no/such/folder"])

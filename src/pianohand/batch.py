@@ -50,10 +50,11 @@ def evaluate_repertoire(
     if not batch.resume and (out / "results.jsonl").exists():
         raise ConfigError(f"{out} holds the results of an earlier run: add --resume to go on with it, or choose --out")
     done = {r.piece for r in earlier}
-    kept = [r for r in earlier if r.piece in {p.name for p in todo}]
+    names = {p.name for p in todo}
+    kept = [r for r in earlier if r.piece in names]
     # Longest first (by file size, a stand-in for notes): no long piece left alone at the end.
     left = sorted((p for p in todo if p.name not in done), key=lambda p: -_size(p.path))
-    results = Results(out, kept)
+    results = Results(out, earlier)  # every earlier row stays in the files, of these pieces or not
     tick = progress(len(todo), len(kept)) if progress else None
 
     def report(result: Result) -> None:
@@ -69,12 +70,13 @@ def evaluate_repertoire(
             run_local(left, str(out), options, batch.workers, batch.timeout, report)
     except KeyboardInterrupt:
         raise PianohandError(
-            f"interrupted: {len(results.rows)} of {len(todo)} pieces have their rows in {out / 'results.jsonl'}; "
+            f"interrupted: {sum(r.piece in names for r in results.rows)} of {len(todo)} pieces have their rows in "
+            f"{out / 'results.jsonl'}; "
             "run the same command with --resume to go on"
         ) from None
     wall = time.perf_counter() - t0
     order = {p.name: k for k, p in enumerate(todo)}
-    rows = sorted(results.rows, key=lambda r: order.get(r.piece, len(order)))
+    rows = sorted((r for r in results.rows if r.piece in names), key=lambda r: order[r.piece])
     return Evaluation(rows, len(kept), wall, write_summary(rows, out, wall))
 
 

@@ -75,7 +75,7 @@ def pieces(paths: Iterable[str | Path]) -> list[Piece]:
                 raise ConfigError(f"{given} holds no MIDI file ({', '.join(SUFFIXES)}): give a folder of pieces")
             for p in found:
                 name = p.relative_to(given).with_suffix("").as_posix()
-                out.setdefault(str(p.resolve()), Piece(f"{given.name}/{name}", str(p)))
+                out.setdefault(str(p.resolve()), Piece(f"{given.resolve().name or 'root'}/{name}", str(p)))
         elif given.is_file():
             out.setdefault(str(given.resolve()), Piece(given.stem, str(given)))
         else:
