@@ -26,6 +26,7 @@ from pianohand.experiments import run as run_experiment
 from pianohand.experiments.results import write_results
 from pianohand.fileio import same_file
 from pianohand.hand.fingers import parse_finger
+from pianohand.hand.rail import SIDES
 from pianohand.ik import HandIK
 from pianohand.ik.reach import reach_table, write_csv, write_heatmap
 from pianohand.keyboard.layout import Keyboard
@@ -496,6 +497,8 @@ def evaluate(
     """Play every MIDI file under PATHS as `pianohand play` would, in parallel; write each
     piece's outputs, results.csv and results.jsonl (a row as each piece ends), and summary.md."""
     try:
+        if hands not in ("auto", *SIDES):  # else every piece's row would say so
+            raise PianohandError(f"unknown --hands {hands!r}: choose auto, {', '.join(SIDES)}")
         options = PlayOptions(
             tempo=values.tempo(tempo), practice=practice, hand=hand, hands=hands, keyboard=keyboard, model=model
         )
