@@ -1,6 +1,12 @@
 """Collections on Ray: the same presses, rows and file as local workers for the same seed."""
 
 import importlib.util
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -28,3 +34,36 @@ def test_collect_on_ray_writes_the_file_local_workers_write(tmp_path):
 def test_collect_ray_without_the_extra_is_one_line(tmp_path):
     r = CliRunner().invoke(app, ["collect", str(tmp_path / "c.csv"), "--count", "4", "--ray"])
     assert r.exit_code == 2 and "pip install 'pianohand[ray]'" in r.output and "Traceback" not in r.output
+
+
+def _interrupt_after_first_row(cmd: list[str], path: Path, rows_before: int) -> bytes:
+    """Run the CLI ``cmd``, SIGINT it once ``path`` has more than ``rows_before`` lines; its stderr."""
+    proc = subprocess.Popen(cmd, env={**os.environ, "COLUMNS": "200"}, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 180
+    while time.monotonic() < deadline and not (path.exists() and path.read_text().count("\n") > rows_before):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2, err
+    return err
+
+
+@pytest.mark.parametrize("where", ["workers", "ray"])
+def test_collect_interrupted_and_resumed_writes_the_file_of_one_run(tmp_path, where):
+    if where == "ray" and not HAS_RAY:
+        pytest.skip("Ray is not installed (pip install '.[ray]')")
+    # Ray runs every chunk of 32 at once on two CPUs: enough of them that some are left.
+    count = 100 if where == "ray" else 40
+    settings = CollectSettings(fingers=("ff", "th"), keys=(60,), seed=7, keyboard="53-72")
+    straight = tmp_path / "straight.csv"
+    list(collect(straight, settings, count))
+    path = tmp_path / "cut.csv"
+    cmd = [sys.executable, "-c", "from pianohand.cli import app; app()", "collect", str(path), "--count", str(count)]
+    cmd += ["--workers", "2", "--seed", "7", "--fingers", "ff,th", "--keys", "C4", "--keyboard", "53-72"]
+    cmd += ["--ray"] if where == "ray" else []
+    header = len(settings.header()) + 1
+    err = _interrupt_after_first_row(cmd, path, header)
+    assert b"--resume" in err
+    assert header < path.read_text().count("\n") < header + count
+    subprocess.run(cmd + ["--resume"], check=True, capture_output=True)
+    assert _rows(path) == _rows(straight) and len(_rows(path)) == count + 1

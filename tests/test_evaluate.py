@@ -86,11 +86,14 @@ def test_an_earlier_run_is_kept_unless_resumed(folder, two_workers):
     assert again.skipped == 4 and len(again.rows) == 4
 
 
-def test_interrupted_and_resumed_gives_the_results_of_one_run(folder, two_workers, tmp_path):
+@pytest.mark.parametrize("where", ["workers", "ray"])
+def test_interrupted_and_resumed_gives_the_results_of_one_run(folder, two_workers, tmp_path, where):
+    if where == "ray" and importlib.util.find_spec("ray") is None:
+        pytest.skip("Ray is not installed (pip install '.[ray]')")
     _, whole = two_workers
     out = tmp_path / "out"
     cmd = [sys.executable, "-c", "from pianohand.cli import app; app()", "evaluate", str(folder)]
-    cmd += ["--out", str(out), "--workers", "1", "--practice", "1"]
+    cmd += ["--out", str(out), "--workers", "1", "--practice", "1"] + (["--ray"] if where == "ray" else [])
     proc = subprocess.Popen(cmd, env={**os.environ, "COLUMNS": "200"}, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     rows = out / "results.jsonl"
     deadline = time.monotonic() + 120
@@ -101,7 +104,7 @@ def test_interrupted_and_resumed_gives_the_results_of_one_run(folder, two_worker
     assert proc.returncode == 2 and b"--resume" in err
     kept = rows.read_text().count("\n")
     assert 1 <= kept < 4
-    resumed = evaluate_repertoire([str(folder)], out, ONCE, Batch(workers=1, resume=True))
+    resumed = evaluate_repertoire([str(folder)], out, ONCE, Batch(workers=1, resume=True, ray=where == "ray"))
     assert resumed.skipped == kept
     assert _figures(resumed.rows) == _figures(whole.rows)
     name = folder.name
