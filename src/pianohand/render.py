@@ -20,6 +20,7 @@ import pretty_midi
 
 from pianohand.errors import ConfigError, ModelNotFoundError
 from pianohand.fileio import atomic_open
+from pianohand.keyboard.mjcf import key_body_name
 
 SAMPLE_RATE = 44_100
 WRITTEN_RGBA = (0.25, 0.80, 0.35, 1.0)  # a sounding key that plays a written note
@@ -168,27 +169,28 @@ def render_video(
 
 
 class KeyLights:
-    """Colours the keys of a scene's model while they sound (and restores them)."""
+    """Colours the keys of a scene's model while they sound (and restores them); shown at
+    times that only increase, it keeps only the keys sounding, so a frame costs as many
+    steps as keys sound then, not as the piece has notes."""
 
     def __init__(self, scene, sounding: Sequence[tuple[float, float, int, bool]]):
-        self.model = scene.model
-        m = self.model
-        names = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g): g for g in range(m.ngeom)}
-        self.geoms = {
-            n: [g for i, g in ((i, names.get(f"key_{n}_{i}")) for i in range(4)) if g is not None]
-            for n in scene.keyboard.notes
-        }
+        self.model = m = scene.model
+        body = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, key_body_name(n)) for n in scene.keyboard.notes}
+        self.geoms = {n: np.flatnonzero(m.geom_bodyid == b) for n, b in body.items()}
         self.rest = m.geom_rgba.copy()
         self.sounding = sorted(sounding)
+        self._next = 0  # the first note not yet begun
+        self._now: list[tuple[float, float, int, bool]] = []  # begun and not yet ended
 
     def show(self, t: float) -> None:
-        """The keys sounding at ``t`` lit, the others as they are."""
+        """The keys sounding at ``t`` lit, the others as they are (``t`` no earlier than before)."""
+        while self._next < len(self.sounding) and self.sounding[self._next][0] <= t:
+            self._now.append(self.sounding[self._next])
+            self._next += 1
+        self._now = [s for s in self._now if t < s[1]]
         self.model.geom_rgba[:] = self.rest
-        for on, off, pitch, written in self.sounding:
-            if on > t:
-                break
-            if t < off:
-                self.model.geom_rgba[self.geoms.get(pitch, [])] = WRITTEN_RGBA if written else WRONG_RGBA
+        for _, _, pitch, written in self._now:
+            self.model.geom_rgba[self.geoms.get(pitch, [])] = WRITTEN_RGBA if written else WRONG_RGBA
 
     def reset(self) -> None:
         self.model.geom_rgba[:] = self.rest

@@ -141,7 +141,8 @@ def finished(out: str | Path) -> list[Result]:
 
 
 class Results:
-    """The results files of one run: rows appended as they come, the table rewritten with them."""
+    """The results files of one run: the rows kept rewritten once, then each new row appended
+    to both as it comes."""
 
     def __init__(self, out: str | Path, rows: list[Result]):
         self.out = Path(out)
@@ -149,27 +150,31 @@ class Results:
         self.rows = list(rows)
         with atomic_open(self.out / RESULTS, "w") as fh:  # the rows kept, without a torn last line
             fh.writelines(_line(r) for r in self.rows)
-        self._table()
+        with atomic_open(self.out / TABLE, "w", newline="") as fh:
+            csv.writer(fh).writerows([COLUMNS, *(_cells(r) for r in self.rows)])
 
     def add(self, result: Result) -> None:
         self.rows.append(result)
-        with open(self.out / RESULTS, "a") as fh:
-            fh.write(_line(result))
-            fh.flush()
-            os.fsync(fh.fileno())
-        self._table()
+        for name, text in ((RESULTS, _line(result)), (TABLE, _csv(result))):
+            with open(self.out / name, "a", newline="") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
 
-    def _table(self) -> None:
-        buf = io.StringIO()
-        w = csv.writer(buf)
-        names = [f.name for f in fields(Result)]
-        w.writerow(names)
-        for r in self.rows:
-            d = asdict(r)
-            d["skipped"] = "; ".join(f"{v} {k}" for k, v in r.skipped.items())
-            w.writerow([d[n] for n in names])
-        with atomic_open(self.out / TABLE, "w", newline="") as fh:
-            fh.write(buf.getvalue())
+
+COLUMNS = [f.name for f in fields(Result)]
+
+
+def _cells(r: Result) -> list:
+    d = asdict(r)
+    d["skipped"] = "; ".join(f"{v} {k}" for k, v in r.skipped.items())
+    return [d[n] for n in COLUMNS]
+
+
+def _csv(r: Result) -> str:
+    buf = io.StringIO()
+    csv.writer(buf).writerow(_cells(r))
+    return buf.getvalue()
 
 
 def _line(r: Result) -> str:

@@ -18,8 +18,12 @@ from matplotlib.figure import Figure
 from pianohand.fileio import atomic_open
 from pianohand.repertoire import Result
 
-FIGURES = (("f1", "note F1 (50 ms)"), ("tempo_factor", "tempo factor"), ("onset_median_ms", "onset error median (ms)"))
-FIGURES += (("velocity_mae", "velocity MAE"),)
+FIGURES = (
+    ("f1", "note F1 (50 ms)"),
+    ("tempo_factor", "tempo factor"),
+    ("onset_median_ms", "onset error median (ms)"),
+    ("velocity_mae", "velocity MAE"),
+)
 
 
 def summary(rows: list[Result]) -> list[tuple[str, str]]:
