@@ -8,7 +8,7 @@ Writes a CSV of every press and a PNG of box plots per finger (like thesis Fig. 
 and prints the reachable range and the mean absolute error per finger over it.
 
 Usage: python scripts/velocity_precision.py [--model assets/models/press_builtin.pt]
-       [--repeats 5] [--out pianohand-out/velocity] [--side right|left]
+       [--repeats 5] [--out pianohand-out/velocity] [--side right|left] [--hand builtin|menagerie]
 """
 
 from __future__ import annotations
@@ -41,11 +41,14 @@ def main() -> None:
         help="The MDN's most likely press alone, without the model's simulated calibration.",
     )
     ap.add_argument("--side", choices=("right", "left"), default="right")
+    ap.add_argument(
+        "--hand", choices=("builtin", "menagerie"), default="builtin", help="menagerie: set MENAGERIE_ROOT."
+    )
     args = ap.parse_args()
-    model = PressModel.load(args.model) if args.model else PressModel.default()
+    model = PressModel.load(args.model, hand=args.hand) if args.model else PressModel.default(args.hand)
     head = model.contents.get("data_header", {})
     presser = Presser(
-        build_scene(keyboard=args.keyboard, side=args.side),
+        build_scene(keyboard=args.keyboard, side=args.side, hand=args.hand),
         CollectSettings(keyboard=args.keyboard, **hover_settings(head)),
     )
     rows = []

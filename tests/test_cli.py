@@ -1,8 +1,10 @@
 import csv
+import json
 
 import pytest
 from typer.testing import CliRunner
 
+from pianohand.assets import asset
 from pianohand.cli import app
 from pianohand.version import __version__
 
@@ -50,6 +52,23 @@ def test_missing_menagerie_is_one_line(monkeypatch, tmp_path):
     assert r.exit_code == 2
     lines = [line for line in r.output.splitlines() if line.strip()]
     assert len(lines) == 1 and "MENAGERIE_ROOT" in lines[0]
+
+
+@pytest.mark.menagerie
+@pytest.mark.parametrize(
+    "song, tempo, hands, notes",
+    [("alle_meine_entchen", "120", ["right"], 27), ("two_hands", "score", ["left", "right"], 40)],
+)
+def test_the_menagerie_hands_play_from_their_shipped_model(menagerie, monkeypatch, tmp_path, song, tempo, hands, notes):
+    """`--hand menagerie` plays Alle meine Entchen at 120 BPM, and the two-hand minuet with
+    both Menagerie hands, with nothing trained first."""
+    monkeypatch.setenv("MENAGERIE_ROOT", menagerie)
+    path = asset("songs") / f"{song}.mid"
+    r = runner.invoke(app, ["play", str(path), "--hand", "menagerie", "--tempo", tempo, "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["hand"] == "menagerie" and report["hands"] == hands
+    assert report["metrics"]["note_f1_50ms"]["f1"] == 1.0 and report["metrics"]["notes_played"] == notes
 
 
 def test_reach_writes_csv_and_png(tmp_path):

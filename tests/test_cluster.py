@@ -12,6 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from pianohand.cli import app
+from pianohand.cluster import worker_env
 from pianohand.press.collect import CollectSettings, collect
 
 HAS_RAY = importlib.util.find_spec("ray") is not None
@@ -28,6 +29,14 @@ def test_collect_on_ray_writes_the_file_local_workers_write(tmp_path):
     assert sum(collect(local, SETTINGS, 8, workers=2, chunk=2)) == 8
     assert sum(collect(on_ray, SETTINGS, 8, workers=2, chunk=2, ray=True)) == 8
     assert _rows(on_ray) == _rows(local) and len(_rows(local)) == 9
+
+
+def test_ray_workers_get_one_thread_and_the_drivers_hand_and_model_folders(monkeypatch):
+    monkeypatch.setenv("MENAGERIE_ROOT", "/data/mujoco_menagerie")
+    monkeypatch.delenv("PIANOHAND_MODELS", raising=False)
+    env = worker_env()
+    assert env["OMP_NUM_THREADS"] == env["MKL_NUM_THREADS"] == "1"
+    assert env["MENAGERIE_ROOT"] == "/data/mujoco_menagerie" and "PIANOHAND_MODELS" not in env
 
 
 @pytest.mark.skipif(HAS_RAY, reason="Ray is installed")

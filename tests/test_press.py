@@ -22,7 +22,7 @@ from pianohand.press.collect import (
 )
 from pianohand.press.data import load_press_data
 from pianohand.press.format import save
-from pianohand.press.model import PressModel, PressParams
+from pianohand.press.model import PressModel, PressParams, default_model_path
 from pianohand.press.profile import HOLD_PUSH, HOLD_PUSHES
 from pianohand.press.train import TrainSettings, merged, train
 from pianohand.scene import build_scene
@@ -199,17 +199,25 @@ def test_collection_resumes_to_the_same_rows(tmp_path):
     assert set(data.finger) <= {"ff", "th"} and np.all(data.velocity >= 0)
 
 
-def test_the_shipped_default_model_loads_and_answers():
-    model = PressModel.default()
+@pytest.mark.parametrize("hand", ["builtin", "menagerie"])
+def test_the_shipped_default_models_load_and_answer(hand):
+    model = PressModel.default(hand)
     assert set(model.fingers) == {"th", "ff", "mf", "rf", "lf"}
     for f in model.fingers:
+        assert model.trained_on(f, black=True)
         lo, hi = model.velocity_range(f)
-        assert 1 <= lo < hi <= 127
+        assert 1 <= lo < 20 and 60 < hi <= 127
         p = model.press_params(f, (lo + hi) / 2)
         assert 0.05 <= p.time_from_start <= 2.0 and not p.clamped
         assert 0.0 < model.press_delay(f, p) < 2.0
+    other = "menagerie" if hand == "builtin" else "builtin"
+    with pytest.raises(ConfigError, match=f"trained for the '{hand}' hand"):
+        PressModel.load(default_model_path(hand), hand=other)
+
+
+def test_a_hand_without_a_shipped_model_is_one_clear_error():
     with pytest.raises(ConfigError, match="does not exist"):
-        PressModel.default("menagerie")
+        PressModel.default("robot")
 
 
 def test_a_calibrated_model_plays_the_press_that_played_closest(trained, calibration):

@@ -122,6 +122,20 @@ def test_builtin_and_menagerie_fingertips_agree(menagerie, side):
     assert worst <= 1e-3
 
 
+@pytest.mark.menagerie
+def test_both_menagerie_hands_fit_in_one_scene(menagerie):
+    """The left and right files name their meshes and materials alike: each hand's own."""
+    both = build_scene(keyboard="full", hand="menagerie", menagerie_root=menagerie, side="both")
+    right = build_scene(keyboard="full", hand="menagerie", menagerie_root=menagerie, side="right")
+    m = both.model
+    assert m.nmesh == 2 * right.model.nmesh
+    for g in range(m.ngeom):
+        body = m.body(m.geom_bodyid[g]).name
+        if m.geom_dataid[g] >= 0 and body.startswith(("rh_", "lh_")):
+            assert m.mesh(m.geom_dataid[g]).name.startswith(body[:3])
+            assert m.geom_matid[g] < 0 or m.mat(m.geom_matid[g]).name.startswith(body[:3])
+
+
 def test_released_keys_come_back_and_resting_keys_sleep():
     """Resting keys sleep (speed); a key a finger let go of wakes at once, rises and ends
     its note (with MuJoCo's default sleep tolerance a key held down and let go fell asleep

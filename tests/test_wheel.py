@@ -18,8 +18,9 @@ def test_an_installed_wheel_plays_the_default_song_from_its_own_files(tmp_path):
     )
     [wheel] = (tmp_path / "dist").glob("pianohand-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    for shipped in ("songs/alle_meine_entchen.mid", "models/press_builtin.pt", "reach/builtin.csv"):
-        assert f"pianohand/_assets/{shipped}" in names
+    for hand in ("builtin", "menagerie"):
+        assert f"pianohand/_assets/models/press_{hand}.pt" in names and f"pianohand/_assets/reach/{hand}.csv" in names
+    assert "pianohand/_assets/songs/alle_meine_entchen.mid" in names
     # Installed beside this environment's dependencies, but not in it: nothing of the checkout is used.
     site = tmp_path / "site"
     subprocess.run(

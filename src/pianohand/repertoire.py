@@ -4,9 +4,9 @@ Each piece is played in a worker of its own (:mod:`~pianohand.workers`: local pr
 tasks on a Ray cluster) into ``out/<piece>/`` (``played.mid``, ``report.json``, the roll if
 asked), and becomes one :class:`Result` — its figures, or its one-line error: a file that is
 not MIDI, a piece that raises or outlives its timeout is a row, never the end of the run.
-Rows are appended to ``results.jsonl`` as pieces finish (and ``results.csv`` rewritten
-beside it), so an interrupted run resumes where it stopped: ``resume`` skips the pieces
-that already have a row. A piece plays the same wherever it runs: its plan and simulation
+Rows are appended to ``results.jsonl`` and ``results.csv`` as pieces finish, so an
+interrupted run resumes where it stopped: ``resume`` skips the pieces that already have a
+row. A piece plays the same wherever it runs: its plan and simulation
 depend on nothing but the piece and the options.
 """
 

@@ -45,9 +45,10 @@ def find_menagerie_xml(side: str = "right", root: str | os.PathLike | None = Non
 
 
 def load_menagerie_hand(side: str = "right", root: str | os.PathLike | None = None) -> mujoco.MjSpec:
-    """MjSpec of the Menagerie hand as published (names prefixed ``rh_``/``lh_``), its
-    forearm moved to the origin in the built-in hand's frame, with the same J1/J2 coupling
-    spring as the built-in hand (:func:`~pianohand.hand.shadow.add_distal_coupling`)."""
+    """MjSpec of the Menagerie hand as published (names prefixed ``rh_``/``lh_``, its meshes
+    and materials too, so both hands fit in one scene), its forearm moved to the origin in
+    the built-in hand's frame, with the same J1/J2 coupling spring as the built-in hand
+    (:func:`~pianohand.hand.shadow.add_distal_coupling`)."""
     prefix = prefix_for(side)
     path = find_menagerie_xml(side, root)
     spec = mujoco.MjSpec.from_file(str(path))
@@ -59,5 +60,20 @@ def load_menagerie_hand(side: str = "right", root: str | os.PathLike | None = No
         if geom.contype or geom.conaffinity:
             geom.contype = collision.HAND_CONTYPE
             geom.conaffinity = collision.HAND_CONAFFINITY
+    _prefix_assets(spec, prefix)
     add_distal_coupling(spec, side)
     return spec
+
+
+def _prefix_assets(spec: mujoco.MjSpec, prefix: str) -> None:
+    """Give the spec's meshes and materials the side's prefix, and its geoms the new names:
+    the left and right files name theirs alike (``f_distal_pst``, ``black``)."""
+    meshes = {m.name: prefix + m.name for m in spec.meshes}
+    materials = {m.name: prefix + m.name for m in spec.materials}
+    for mesh in spec.meshes:
+        mesh.name = meshes[mesh.name]
+    for material in spec.materials:
+        material.name = materials[material.name]
+    for geom in spec.geoms:
+        geom.meshname = meshes.get(geom.meshname, geom.meshname)
+        geom.material = materials.get(geom.material, geom.material)
