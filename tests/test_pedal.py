@@ -58,15 +58,17 @@ def test_scores_match_pedal_changes_by_direction_within_the_tolerance():
     assert s["error_ms"]["max"] == pytest.approx(10.0)
 
 
-def _arpeggio(path, tempo=120.0):
-    """Two bars of broken C major chords, the pedal down through each bar (changed between)."""
+def _arpeggio(path, tempo=120.0, legato=False):
+    """Two bars of broken C major chords, the pedal down through each bar (changed between;
+    ``legato``: lifted and pressed again at the same instant, on the bar line)."""
     pm = pretty_midi.PrettyMIDI(initial_tempo=tempo)
     inst = pretty_midi.Instrument(0, name="Piano")
     for bar in range(2):
         t = 2.0 * bar
         for k, p in enumerate((60, 62, 64, 62)):
             inst.notes.append(pretty_midi.Note(velocity=70, pitch=p, start=t + 0.5 * k, end=t + 0.5 * k + 0.3))
-        inst.control_changes += [pretty_midi.ControlChange(64, 127, t + 0.1), pretty_midi.ControlChange(64, 0, t + 1.9)]
+        down, up = (0.1 if legato and bar == 0 else 0.0, 2.0) if legato else (0.1, 1.9)
+        inst.control_changes += [pretty_midi.ControlChange(64, 127, t + down), pretty_midi.ControlChange(64, 0, t + up)]
     pm.instruments.append(inst)
     pm.write(str(path))
     return path
@@ -112,6 +114,18 @@ def test_the_pedal_plays_when_the_plan_says(pedalled):
         if m.type == "control_change" and m.control == 64:
             changes.append(t)
     assert np.allclose(changes, np.array(rec.pedal()).ravel(), atol=1e-3)
+
+
+def test_a_pedal_lifted_and_pressed_again_at_once_is_sensed_as_two_presses(tmp_path):
+    perf = play(_arpeggio(tmp_path / "legato.mid", legato=True), tmp_path / "out", PlayOptions(practice=1))
+    (_, written_up), (written_down, _) = perf.score.pedal
+    assert written_down == pytest.approx(written_up, abs=1e-6)
+    r = perf.report
+    assert r.pedal["matched"] == r.pedal["planned"] == r.pedal["played"] == 4
+    assert r.pedal["error_ms"]["max"] < 2.0
+    # Held up for the shortest lift its switch senses (a few ms), then pressed again.
+    (_, up), (down, _) = perf.plan.pedal
+    assert 0.004 < down - up < 0.03
 
 
 def test_notes_under_the_pedal_are_evaluated_as_they_sound(pedalled):

@@ -5,7 +5,11 @@ tempo, and every place slowed for the hand), so each pedal change is moved with 
 around it: linearly between the written onsets of the planned notes, at the plan's tempo
 factor before the first and after the last. The servo is commanded a measured lead before
 each change (:meth:`Pedalling.leads`: the time from the command to the switch, simulated
-once per scene), on the control grid, so the pedal's CC64 sounds when the plan says.
+once per scene), on the control grid, so the pedal's CC64 sounds when the plan says. A
+pedal lifted and pressed again at once (legato pedalling: CC64 0 and 127 at one instant) is
+held up for the shortest lift its switch senses, measured too (:meth:`Pedalling.lift`), and
+pressed again that much later: a shorter lift would leave the switch closed, two presses
+sounding as one.
 """
 
 from __future__ import annotations
@@ -25,6 +29,8 @@ from pianohand.sim import Simulator
 PUSH = 1.25  # the servo's target when down, in pedal travels (it presses the lever onto its stop)
 TAIL = 0.2  # s the plan runs on after the pedal's last release
 PROBE = 0.3  # s the pedal is held down, and then up, when its leads are measured
+LONGEST_LIFT = 0.05  # s: the longest lift tried when the shortest one sensed is measured
+LIFT_MARGIN = 2  # control periods added to the shortest lift sensed, so it is sensed surely
 
 
 def played(plan: Plan, written: np.ndarray) -> np.ndarray:
@@ -47,20 +53,37 @@ class Pedalling:
         self.scene = scene
         self.rate = rate
         self._leads: tuple[float, float] | None = None
+        self._lift: int | None = None
 
     def leads(self) -> tuple[float, float]:
         """How long after its servo is commanded down (up) the pedal's switch closes (opens), s."""
         if self._leads is None:
-            dt = 1.0 / self.rate
-            k = np.array([0, 9, 10, 10 + round(PROBE / dt) - 1, 10 + round(PROBE / dt), 10 + 2 * round(PROBE / dt)])
-            times = k * dt
-            sim = Simulator(self.scene, control_rate=self.rate)
-            ctrl = np.tile(sim.scene.hold_ctrl(sim.data), (k.size, 1))
-            ctrl[2:4, self.scene.pedal_actuator] = PUSH * pedal_angle()
-            rec = sim.track(times, ctrl)
-            down, up = rec.pedal()[0]
-            self._leads = (down - times[2], up - times[4])
+            steps = round(PROBE * self.rate)
+            (down, up), _ = self._lever(steps)
+            self._leads = (down - 10 / self.rate, up - (10 + steps) / self.rate)
         return self._leads
+
+    def lift(self) -> int:
+        """Control periods the pedal must be held up between two presses for its switch to
+        open and close again (the shortest such lift, simulated, and LIFT_MARGIN more)."""
+        if self._lift is None:
+            longest = max(1, round(LONGEST_LIFT * self.rate))
+            sensed = (k for k in range(1, longest + 1) if len(self._lever(k)) == 2)
+            self._lift = next(sensed, longest) + LIFT_MARGIN
+        return self._lift
+
+    def _lever(self, up: int) -> Intervals:
+        """The presses sensed when the servo is commanded down at the 10th control period for
+        PROBE, up for ``up`` periods, then down again for PROBE."""
+        steps = round(PROBE * self.rate)
+        angle = PUSH * pedal_angle()
+        a, b = 10 + steps, 10 + steps + up
+        targets = {0: 0.0, 9: 0.0, 10: angle, a - 1: angle, a: 0.0, b - 1: 0.0, b: angle, b + steps: angle}
+        k = np.array(sorted(targets))
+        sim = Simulator(self.scene, control_rate=self.rate)
+        ctrl = np.tile(sim.scene.hold_ctrl(sim.data), (k.size, 1))
+        ctrl[:, self.scene.pedal_actuator] = [targets[i] for i in k]
+        return sim.track(k / self.rate, ctrl).pedal()
 
     def apply(self, plan: Plan, score: Score) -> Plan:
         """``plan`` with ``score``'s pedal played (the plan itself when the score has none)."""
@@ -72,6 +95,7 @@ class Pedalling:
         first = max(1, int(np.ceil(down_lead / dt)))
         on = np.maximum(np.round((changes[:, 0] - down_lead) / dt).astype(int), first)
         off = np.round((changes[:, 1] - up_lead) / dt).astype(int)
+        on[1:] = np.maximum(on[1:], off[:-1] + self.lift())  # each press after the last one's lift
         keep = off > on
         on, off = on[keep], off[keep]
         if not on.size:
