@@ -67,7 +67,7 @@ def _arpeggio(path, tempo=120.0, legato=False):
         t = 2.0 * bar
         for k, p in enumerate((60, 62, 64, 62)):
             inst.notes.append(pretty_midi.Note(velocity=70, pitch=p, start=t + 0.5 * k, end=t + 0.5 * k + 0.3))
-        down, up = (0.1 if legato and bar == 0 else 0.0, 2.0) if legato else (0.1, 1.9)
+        down, up = (0.1 if bar == 0 else 0.0, 2.0) if legato else (0.1, 1.9)
         inst.control_changes += [pretty_midi.ControlChange(64, 127, t + down), pretty_midi.ControlChange(64, 0, t + up)]
     pm.instruments.append(inst)
     pm.write(str(path))

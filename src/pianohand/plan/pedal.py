@@ -95,7 +95,8 @@ class Pedalling:
         first = max(1, int(np.ceil(down_lead / dt)))
         on = np.maximum(np.round((changes[:, 0] - down_lead) / dt).astype(int), first)
         off = np.round((changes[:, 1] - up_lead) / dt).astype(int)
-        on[1:] = np.maximum(on[1:], off[:-1] + self.lift())  # each press after the last one's lift
+        if on.size > 1:  # each press after the last one's lift
+            on[1:] = np.maximum(on[1:], off[:-1] + self.lift())
         keep = off > on
         on, off = on[keep], off[keep]
         if not on.size:
