@@ -9,7 +9,7 @@ from typing import Callable
 
 from pianohand.errors import ConfigError, PianohandError
 from pianohand.performance import PlayOptions
-from pianohand.repertoire import Result, Results, finished, pieces
+from pianohand.repertoire import RESULTS, Result, Results, finished, pieces
 from pianohand.summary import write_summary
 from pianohand.workers import run_local, run_ray
 
@@ -47,7 +47,7 @@ def evaluate_repertoire(
     out = Path(out)
     todo = pieces(paths)
     earlier = finished(out) if batch.resume else []
-    if not batch.resume and (out / "results.jsonl").exists():
+    if not batch.resume and (out / RESULTS).exists():
         raise ConfigError(f"{out} holds the results of an earlier run: add --resume to go on with it, or choose --out")
     done = {r.piece for r in earlier}
     names = {p.name for p in todo}
@@ -71,7 +71,7 @@ def evaluate_repertoire(
     except KeyboardInterrupt:
         raise PianohandError(
             f"interrupted: {sum(r.piece in names for r in results.rows)} of {len(todo)} pieces have their rows in "
-            f"{out / 'results.jsonl'}; "
+            f"{out / RESULTS}; "
             "run the same command with --resume to go on"
         ) from None
     wall = time.perf_counter() - t0

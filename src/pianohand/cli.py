@@ -46,6 +46,7 @@ from pianohand.press.format import save
 from pianohand.press.model import PressModel
 from pianohand.press.train import TrainSettings, check_alike, merged, train
 from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
+from pianohand.repertoire import RESULTS, TABLE
 from pianohand.scene import build_scene
 from pianohand.summary import summary
 from pianohand.version import __version__
@@ -534,7 +535,7 @@ def evaluate(
     for k, v in summary(done.rows):
         t.add_row(k, v)
     console.print(t)
-    console.print(f"wrote {Path(out) / 'results.csv'}, {Path(out) / 'results.jsonl'} and {done.summary}")
+    console.print(f"wrote {Path(out) / TABLE}, {Path(out) / RESULTS} and {done.summary}")
 
 
 @app.command()

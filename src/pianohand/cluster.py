@@ -55,13 +55,18 @@ def ray_session(address: str | None, cpus: int | None):
         ray.shutdown()
 
 
+def capacity(ray) -> int:
+    """The CPUs of the cluster ``ray`` is connected to (at least 1)."""
+    return max(1, int(ray.cluster_resources().get("CPU", 1)))
+
+
 def ordered(ray, fn: Callable, items: Iterable[tuple]) -> Iterator:
     """``fn(*item)`` of every item as Ray tasks of one CPU, as many in flight as the cluster
     has CPUs, the results yielded in the items' order as soon as each is ready."""
     task = ray.remote(num_cpus=1)(fn)
-    capacity = max(1, int(ray.cluster_resources().get("CPU", 1)))
+    cpus = capacity(ray)
     queue, pending = deque(items), deque()
     while queue or pending:
-        while queue and len(pending) < 2 * capacity:
+        while queue and len(pending) < 2 * cpus:
             pending.append(task.remote(*queue.popleft()))
         yield ray.get(pending.popleft())

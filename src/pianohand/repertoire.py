@@ -19,6 +19,7 @@ import math
 import os
 import time
 import traceback
+from collections import Counter
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Iterable
@@ -80,8 +81,8 @@ def pieces(paths: Iterable[str | Path]) -> list[Piece]:
             out.setdefault(str(given.resolve()), Piece(given.stem, str(given)))
         else:
             raise ConfigError(f"{given} does not exist: give MIDI files or folders of them")
-    names = [p.name for p in out.values()]
-    dupes = {n for n in names if names.count(n) > 1}
+    counts = Counter(p.name for p in out.values())
+    dupes = {n for n, k in counts.items() if k > 1}
     return [replace(p, name=f"{p.name}~{k}") if p.name in dupes else p for k, p in enumerate(out.values())]
 
 

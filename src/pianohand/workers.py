@@ -14,13 +14,14 @@ import multiprocessing
 import os
 import signal
 import time
+from collections import deque
 from contextlib import contextmanager
 from multiprocessing.connection import wait
 from typing import Callable
 
 import torch
 
-from pianohand.cluster import ONE_THREAD, ray_session
+from pianohand.cluster import ONE_THREAD, capacity, ray_session
 from pianohand.performance import PlayOptions
 from pianohand.repertoire import Piece, Result, play_piece, timed_out
 
@@ -78,7 +79,7 @@ def run_local(
     """Play ``todo`` on ``workers`` local processes, each result to ``report``."""
     context = multiprocessing.get_context("spawn")
     pool = [_Worker(context) for _ in range(max(1, min(workers, len(todo))))]
-    queue = list(todo)
+    queue = deque(todo)
     try:
         while queue or any(w.piece is not None for w in pool):
             listening = {w.conn: w for w in pool if w.piece is not None or not w.ready}
@@ -104,7 +105,7 @@ def run_local(
                     pool[k] = _replace(w, context)
             for w in pool:
                 if w.ready and w.piece is None and queue:
-                    w.give(queue.pop(0), out, options)
+                    w.give(queue.popleft(), out, options)
     finally:
         for w in pool:
             if w.process.is_alive():
@@ -132,11 +133,11 @@ def run_ray(
     Ray of ``cpus`` CPUs), each result to ``report``."""
     with ray_session(address, cpus) as ray:
         task = ray.remote(num_cpus=1)(_ray_piece)
-        capacity = max(1, int(ray.cluster_resources().get("CPU", 1)))
-        queue, pending = list(todo), {}
+        cpus = capacity(ray)
+        queue, pending = deque(todo), {}
         while queue or pending:
-            while queue and len(pending) < capacity:
-                piece = queue.pop(0)
+            while queue and len(pending) < cpus:
+                piece = queue.popleft()
                 pending[task.remote(piece, out, options)] = (piece, time.monotonic())
             done, _ = ray.wait(list(pending), num_returns=1, timeout=POLL)
             for ref in done:
