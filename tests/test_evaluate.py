@@ -66,9 +66,9 @@ def test_every_piece_gets_a_row_and_the_summary_its_plots(folder, two_workers):
 def test_a_piece_plays_the_same_in_a_worker_as_alone(folder, two_workers, tmp_path):
     out, done = two_workers
     alone = play(folder / "trill.mid", tmp_path / "alone", ONCE)
-    worker = out / folder.name / "trill" / "played.mid"
-    assert worker.read_bytes() == alone.files["midi"].read_bytes()
     row = next(r for r in done.rows if r.piece.endswith("/trill"))
+    worker = out / row.folder / "played.mid"
+    assert worker.read_bytes() == alone.files["midi"].read_bytes()
     assert row.f1 == alone.report.note_f1_50ms.f1 and row.velocity_mae == alone.report.velocity_mae
 
 
@@ -107,10 +107,10 @@ def test_interrupted_and_resumed_gives_the_results_of_one_run(folder, two_worker
     resumed = evaluate_repertoire([str(folder)], out, ONCE, Batch(workers=1, resume=True, ray=where == "ray"))
     assert resumed.skipped == kept
     assert _figures(resumed.rows) == _figures(whole.rows)
-    name = folder.name
-    for piece in ("alle_meine_entchen", "trill", "c_major_scale"):
-        a = (out / name / piece / "played.mid").read_bytes()
-        assert a == (two_workers[0] / name / piece / "played.mid").read_bytes()
+    for row in (r for r in whole.rows if r.status == "ok"):
+        assert (out / row.folder / "played.mid").read_bytes() == (
+            two_workers[0] / row.folder / "played.mid"
+        ).read_bytes()
 
 
 @pytest.mark.skipif(importlib.util.find_spec("ray") is not None, reason="Ray is installed: the run below is real")
@@ -123,7 +123,7 @@ def test_ray_without_the_extra_is_one_line(folder, tmp_path):
 def test_ray_gives_the_figures_of_local_workers(folder, two_workers, tmp_path):
     done = evaluate_repertoire([str(folder)], tmp_path, ONCE, Batch(ray=True, workers=2))
     assert _figures(done.rows) == _figures(two_workers[1].rows)
-    trill = f"{folder.name}/trill/played.mid"
+    trill = next(r.folder for r in done.rows if r.piece.endswith("/trill")) + "/played.mid"
     assert (tmp_path / trill).read_bytes() == (two_workers[0] / trill).read_bytes()
 
 

@@ -3,7 +3,8 @@ model files and option values through the readers and the CLI.
 
 Every input must give a valid result or a PianohandError of one line, no other exception,
 leave the input unchanged, stay within a memory bound, and leave a whole output set or none.
-CI runs about 2,400 inputs in about half a minute; ``PIANOHAND_FUZZ=10`` runs ten times as many
+CI runs about 3,000 inputs in about two minutes (``pianohand evaluate``'s piece names, damaged
+results files and whole runs with resumes among them); ``PIANOHAND_FUZZ=10`` runs ten times as many
 (and, from 2 on, a half-hour piece in a subprocess), and ``PIANOHAND_FUZZ_REPORT=FILE``
 appends each test's input count and worst peak memory to FILE as JSON lines.
 """
@@ -15,6 +16,7 @@ import resource
 import struct
 import subprocess
 import sys
+import tempfile
 import tracemalloc
 from pathlib import Path
 
@@ -34,6 +36,8 @@ from pianohand.keyboard.notes import parse_note
 from pianohand.plan.tempo import tempo_mode
 from pianohand.press.data import load_press_data
 from pianohand.press.model import PressModel, contents_digest, default_model_path
+from pianohand.repertoire import pieces
+from pianohand.rows import Result, Results, Stored, stored
 from pianohand.score import Note, Score, load_score, read_fingering
 
 SCALE = int(os.environ.get("PIANOHAND_FUZZ", "1"))
@@ -46,7 +50,7 @@ runner = CliRunner()
 def report():
     """After the module: each test's input count and worst peak to PIANOHAND_FUZZ_REPORT."""
     yield
-    for tally in (MIDI, GOALS, FINGERING, COLLECTIONS, MODELS, OPTIONS, PLAYS, HOSTILE_RUNS):
+    for tally in (MIDI, GOALS, FINGERING, COLLECTIONS, MODELS, OPTIONS, PLAYS, HOSTILE_RUNS, NAMES, STORED, RUNS):
         tally.report()
 
 
@@ -428,3 +432,172 @@ def test_a_long_piece_plays_in_bounded_memory(tmp_path):
     cmd = [sys.executable, "-m", "pianohand.cli", "play", "--practice", "1", str(song), "--out", str(tmp_path / "o")]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=1200, preexec_fn=_limited)
     assert r.returncode == 0 and (tmp_path / "o" / "played.mid").exists(), r.stderr
+
+
+# ------------------------------------------------------------------ evaluate: names, folders, resumes
+NAMES = Tally("evaluate: piece names and folders")
+STORED = Tally("evaluate: damaged results files")
+RUNS = Tally("pianohand evaluate, whole runs")
+NAME = st.text(st.sampled_from(list("ab.~-_ |é♪")), min_size=1, max_size=12).filter(lambda s: s not in (".", ".."))
+OWN = st.sampled_from(["summary.md", "results.jsonl", "f1.png", "run.json", "pieces", "..", ".", "...", "x~1"])
+FILE = st.tuples(st.one_of(NAME, OWN), st.sampled_from([".mid", ".MID", ".midi", ".mid"]))
+TREE = st.lists(
+    st.tuples(st.lists(st.one_of(NAME, OWN).filter(lambda s: s not in (".", "..")), max_size=2), FILE),
+    min_size=1,
+    max_size=8,
+)
+
+
+def _tree(root: Path, tree) -> list[Path]:
+    """The files of ``tree`` ((folders, (name, suffix))) under ``root/songs``, each holding its own bytes."""
+    made = []
+    for k, (dirs, (name, suffix)) in enumerate(tree):
+        path = root.joinpath("songs", *dirs, name + suffix)
+        if path.parent.is_file() or path.is_dir():
+            continue
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(b"MThd " + str(k).encode())
+        made.append(path)
+    return made
+
+
+def _pieces_of(paths, out):
+    return {p.path: (p.name, p.folder) for p in pieces(paths, out)}
+
+
+@settings(FUZZ, max_examples=300 * SCALE)
+@given(tree=TREE, picks=st.lists(st.integers(0, 20), max_size=6), where=st.sampled_from(["apart", "inside", "same"]))
+def test_pieces_keep_to_their_folders_whatever_the_names(tree, picks, where):
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        made = _tree(root, tree)
+        if not made:
+            return
+        out = {"apart": root / "out", "inside": root / "songs" / "out", "same": root / "songs"}[where]
+        _tree(out / "pieces", [([], ("played", ".mid"))])  # a last run's output: never a piece
+        candidates = [root / "songs", *made, *{p.parent for p in made}]
+        paths = [candidates[k % len(candidates)] for k in picks] or [root / "songs"]
+        got = NAMES.run(_pieces_of, paths, out)
+        if isinstance(got, PianohandError):
+            _one_line(got)
+            return
+        pieces_dir = os.path.realpath(out / "pieces")
+        assert len({f for _, f in got.values()}) == len(got) and len({n for n, _ in got.values()}) == len(got)
+        for key, (name, folder) in got.items():
+            assert not key.startswith(pieces_dir + os.sep)
+            assert os.path.realpath(out / folder).startswith(pieces_dir + os.sep)
+            assert Path(folder).parts[0] == "pieces" and len(Path(folder).parts) == 2
+            assert not Path(folder).parts[1].startswith(".")
+        assert got == _pieces_of(paths[::-1], out)  # the order of the paths changes nothing but the order
+
+
+def _finished_rows(out: Path) -> bytes:
+    """The results.jsonl of a finished run of three pieces (rows made as the run makes them)."""
+    out.mkdir(parents=True, exist_ok=True)
+    results = Results(out, Stored([], False))
+    for k, status in enumerate(["ok", "error", "timeout"]):
+        results.add(
+            Result(
+                f"songs/p{k}",
+                f"/songs/p{k}.mid",
+                status,
+                folder=f"pieces/p{k}-{k:012x}",
+                notes=k,
+                f1=0.5 if status == "ok" else float("nan"),
+                skipped={"beyond reach": k},
+            )
+        )
+    return (out / "results.jsonl").read_bytes()
+
+
+VALUES = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-3, 10**20),
+    st.floats(allow_nan=False),
+    st.text(max_size=5),
+    st.lists(st.integers(), max_size=2),
+    st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
+)
+DAMAGE = st.one_of(
+    st.tuples(st.just("line"), st.integers(0, 3), st.binary(max_size=20)),
+    st.tuples(st.just("json"), st.integers(0, 3), VALUES),
+    st.tuples(
+        st.just("field"),
+        st.integers(0, 2),
+        st.sampled_from(["piece", "status", "notes", "f1", "skipped", "folder", "wall_s", "extra"]),
+        VALUES,
+    ),
+    st.tuples(st.just("drop"), st.integers(0, 2), st.sampled_from(["piece", "path", "skipped"])),
+    st.tuples(st.just("cut"), st.integers(0, 10_000)),
+)
+
+
+def _damaged(raw: bytes, damage) -> bytes:
+    lines = raw.split(b"\n")[:-1]
+    kind = damage[0]
+    if kind == "cut":
+        return raw[: damage[1] % (len(raw) + 1)]
+    if kind in ("line", "json"):
+        text = damage[2] if kind == "line" else json.dumps(damage[2]).encode()
+        lines.insert(damage[1] % (len(lines) + 1), text.replace(b"\n", b" "))
+    else:
+        row = json.loads(lines[damage[1]])
+        if kind == "field":
+            row[damage[2]] = damage[3]
+        else:
+            row.pop(damage[2])
+        lines[damage[1]] = json.dumps(row).encode()
+    return b"\n".join(lines) + b"\n"
+
+
+@settings(FUZZ, max_examples=250 * SCALE)
+@given(damage=DAMAGE, torn=st.booleans())
+def test_damaged_results_resume_or_are_refused_untouched(damage, torn):
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        whole = _finished_rows(out)
+        raw = _damaged(whole, damage)
+        if torn and raw.endswith(b"\n"):
+            raw = raw[:-9]  # the last line cut short by an interrupted write
+        (out / "results.jsonl").write_bytes(raw)
+        got = STORED.run(stored, out)
+        assert (out / "results.jsonl").read_bytes() == raw
+        if isinstance(got, PianohandError):
+            _one_line(got)
+            assert "results.jsonl line" in str(got)
+            return
+        complete = raw.split(b"\n")[:-1] if not raw.endswith(b"\n") else raw.split(b"\n")[:-1]
+        assert len(got.rows) in (len(complete), len(complete) + 1)  # every whole line a row; a torn one dropped
+        assert got.cut == (not raw.endswith(b"\n") and raw != b"")
+        for r in got.rows:
+            assert r.status in ("ok", "error", "timeout") and isinstance(r.piece, str) and r.notes >= 0
+
+
+@settings(FUZZ, max_examples=4 * SCALE)
+@given(names=st.lists(FILE, min_size=1, max_size=3), damage=DAMAGE)
+def test_evaluate_and_resume_give_rows_or_one_line(names, damage):
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        made = _tree(root, [([], f) for f in names])
+        out = root / "out"
+        args = ["evaluate", str(root / "songs"), "--out", str(out), "--workers", "1", "--practice", "1"]
+        r = runner.invoke(app, args)
+        RUNS.inputs += 1
+        assert r.exit_code == 0 and "Traceback" not in r.output, r.output
+        raw = (out / "results.jsonl").read_bytes()
+        assert raw.count(b"\n") == len(made)
+        damaged = (
+            _damaged(raw, damage) if damage[0] != "cut" else raw[: raw.rfind(b"\n", 0, len(raw) - 1) + 1] + b'{"pi'
+        )
+        (out / "results.jsonl").write_bytes(damaged)
+        r = runner.invoke(app, [*args, "--resume"])
+        RUNS.exits[r.exit_code] = RUNS.exits.get(r.exit_code, 0) + 1
+        assert r.exit_code in (0, 2) and "Traceback" not in r.output, r.output
+        if r.exit_code == 2:
+            lines = [line for line in r.output.splitlines() if line.strip()]
+            assert len(lines) == 1 and "results.jsonl line" in lines[0], r.output
+            assert (out / "results.jsonl").read_bytes() == damaged
+        else:
+            rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+            assert sorted(r["path"] for r in rows) == sorted(os.path.realpath(p) for p in made)

@@ -12,6 +12,8 @@ MAX_FILE_BYTES = 64 * 2**20  # largest input file read whole (MIDI, JSON, finger
 MAX_TICKS = 10_000_000  # the last event of a MIDI file (pretty_midi reads no further)
 TEMPO_RANGE = (1.0, 1000.0)  # BPM a tempo may be set to
 MAX_PRESS_SECONDS = 10.0  # the longest single press (time_from_start) a collection draws
+MAX_WORKERS = 256  # worker processes of `collect` and `evaluate`
+MAX_TIMEOUT = 7 * 24 * 3600.0  # the longest --timeout of one piece of `evaluate` (a week)
 
 
 def length_text(seconds: float) -> str:

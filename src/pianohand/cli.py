@@ -19,6 +19,7 @@ from rich.text import Text
 
 from pianohand import values
 from pianohand.batch import Batch, evaluate_repertoire
+from pianohand.bounds import MAX_WORKERS
 from pianohand.errors import PianohandError
 from pianohand.experiments import EXPERIMENTS, Settings
 from pianohand.experiments import experiment as find_experiment
@@ -26,9 +27,9 @@ from pianohand.experiments import run as run_experiment
 from pianohand.experiments.results import write_results
 from pianohand.fileio import same_file
 from pianohand.hand.fingers import parse_finger
-from pianohand.hand.rail import SIDES
 from pianohand.ik import HandIK
 from pianohand.ik.reach import reach_table, write_csv, write_heatmap
+from pianohand.interrupts import terminate_as_interrupt
 from pianohand.keyboard.layout import Keyboard
 from pianohand.keyboard.notes import note_name, parse_note
 from pianohand.live import list_ports
@@ -46,7 +47,7 @@ from pianohand.press.format import save
 from pianohand.press.model import PressModel
 from pianohand.press.train import TrainSettings, check_alike, merged, train
 from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
-from pianohand.repertoire import RESULTS, TABLE
+from pianohand.rows import RESULTS, TABLE
 from pianohand.scene import build_scene
 from pianohand.summary import summary
 from pianohand.version import __version__
@@ -80,11 +81,13 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def main(
+    ctx: typer.Context,
     version: Optional[bool] = typer.Option(
         None, "--version", callback=_version, is_eager=True, help="Print the version and exit."
     ),
 ) -> None:
     """A simulated Shadow Dexterous Hand that plays the piano in MuJoCo."""
+    ctx.with_resource(terminate_as_interrupt())  # SIGTERM cleans up as SIGINT does, in every command
 
 
 @app.command()
@@ -223,7 +226,9 @@ def collect(
     fingers: str = typer.Option("th,ff,mf,rf,lf", help="Fingers, comma-separated (1-5 or th..lf)."),
     keys: str = typer.Option("C4,D4,E4,F4,G4", help="Keys, comma-separated."),
     seed: int = typer.Option(0, min=0, help="Seed: attempt i draws from (seed, i)."),
-    workers: int = typer.Option(1, min=1, max=256, help="Processes (with --ray and no cluster: a local Ray's CPUs)."),
+    workers: int = typer.Option(
+        1, min=1, max=MAX_WORKERS, help="Processes (with --ray and no cluster: a local Ray's CPUs)."
+    ),
     resume: bool = typer.Option(False, "--resume", help="Continue an existing file made with the same settings."),
     ray: bool = typer.Option(False, "--ray", help="Press on Ray: RAY_ADDRESS's cluster, else a local Ray."),
     ray_address: Optional[str] = typer.Option(None, help="Press on the Ray cluster at this address."),
@@ -480,7 +485,9 @@ def play(
 def evaluate(
     paths: list[str] = typer.Argument(..., help="MIDI files and folders of them (searched recursively)."),
     out: str = typer.Option("pianohand-out/evaluate", help="Folder for the results and each piece's outputs."),
-    workers: int = typer.Option(os.cpu_count() or 1, min=1, help="Local worker processes (default: the cores)."),
+    workers: int = typer.Option(
+        os.cpu_count() or 1, min=1, max=MAX_WORKERS, help="Local worker processes (default: the cores)."
+    ),
     ray: bool = typer.Option(False, "--ray", help="Run on Ray: RAY_ADDRESS's cluster, else a local Ray."),
     ray_address: Optional[str] = typer.Option(None, help="Run on the Ray cluster at this address."),
     timeout: Optional[float] = typer.Option(
@@ -498,8 +505,6 @@ def evaluate(
     """Play every MIDI file under PATHS as `pianohand play` would, in parallel; write each
     piece's outputs, results.csv and results.jsonl (a row as each piece ends), and summary.md."""
     try:
-        if hands not in ("auto", *SIDES):  # else every piece's row would say so
-            raise PianohandError(f"unknown --hands {hands!r}: choose auto, {', '.join(SIDES)}")
         options = PlayOptions(
             tempo=values.tempo(tempo), practice=practice, hand=hand, hands=hands, keyboard=keyboard, model=model
         )
@@ -529,6 +534,14 @@ def evaluate(
             )
     except PianohandError as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        _fail(
+            PianohandError(
+                f"interrupted before the first piece: run the same command again (with --resume if {out} holds rows)"
+            )
+        )
+    except OSError as exc:
+        _fail(PianohandError(f"{exc.filename}: {exc.strerror}; the rows written are kept: fix it, then --resume"))
     t = Table(title=f"{len(done.rows)} pieces ({done.skipped} from an earlier run) in {done.wall:.1f} s")
     t.add_column("measure")
     t.add_column("value")

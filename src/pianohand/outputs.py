@@ -3,7 +3,7 @@
 :class:`Outputs` checks the paths before any work is done (no two outputs on one path, none
 on an input, none existing unless forced, every folder writable), hands out staging paths
 in hidden folders beside the targets, and on :meth:`~Outputs.commit` moves them all into
-place with interrupts held back; a run that fails or is interrupted leaves nothing.
+place with SIGINT and SIGTERM held back; a run that fails or is interrupted leaves nothing.
 """
 
 from __future__ import annotations
@@ -17,6 +17,10 @@ from typing import Iterable
 
 from pianohand.errors import ConfigError
 from pianohand.fileio import same_file
+
+STAGING = ".pianohand-"  # the prefix of the hidden folders outputs are written in until they are moved
+#: The signals held back while the outputs are moved into place: none lands alone.
+HELD = {signal.SIGINT, signal.SIGTERM}
 
 
 class Outputs:
@@ -68,7 +72,7 @@ class Outputs:
         try:
             folder.mkdir(parents=True, exist_ok=True)
             self._made += reversed(missing)  # made from the top down; removed bottom up
-            self._stages[folder] = Path(tempfile.mkdtemp(prefix=".pianohand-", dir=folder))
+            self._stages[folder] = Path(tempfile.mkdtemp(prefix=STAGING, dir=folder))
         except OSError as exc:
             raise ConfigError(
                 f"cannot write {self.options[key]} {self.targets[key]} ({exc.strerror}): choose another path"
@@ -80,10 +84,10 @@ class Outputs:
         return self._stages[target.parent] / target.name
 
     def commit(self) -> None:
-        """Move every written output to its target, SIGINT held back until all are moved."""
+        """Move every written output to its target, SIGINT and SIGTERM held back until all are moved."""
         blocked = hasattr(signal, "pthread_sigmask")
         if blocked:
-            old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            old = signal.pthread_sigmask(signal.SIG_BLOCK, HELD)
         try:
             for key, target in self.targets.items():
                 staged = self.path(key)

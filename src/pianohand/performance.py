@@ -28,11 +28,11 @@ from pianohand.hand.fingers import reference_span
 from pianohand.hand.rail import SIDES
 from pianohand.keyboard.notes import is_black, note_name
 from pianohand.live import play_live
+from pianohand.options import PlayOptions, check_options, load_model
 from pianohand.outputs import Outputs
 from pianohand.plan import Plan, Planner
 from pianohand.plan.two_hands import TwoHandPlanner
-from pianohand.practice import RUNS, Practice, practise
-from pianohand.press.model import PressModel
+from pianohand.practice import Practice, practise
 from pianohand.render import render_audio, render_video
 from pianohand.scene import Scene, build_scene
 from pianohand.score.hands import hands_needed
@@ -44,31 +44,6 @@ from pianohand.version import __version__
 DEFAULT_SONG = asset("songs", "alle_meine_entchen.mid")
 KEYBOARD_MARGIN = 7  # semitones simulated beyond a piece's lowest and highest notes (the hand's reach past its key)
 LOWEST, HIGHEST = 21, 108  # the 88-key piano
-
-
-@dataclass(frozen=True)
-class PlayOptions:
-    tempo: "str | float" = "score"
-    strict: bool = False
-    uniform: bool = False  # slow the whole piece by one factor (the thesis' scaling), not only where needed
-    rehearse: bool | None = None  # rehearse chords off their press poses (pianohand.rehearse); None: if few
-    practice: int = RUNS  # runs of practice in simulation, the best performed (pianohand.practice); 1: none
-    track: "int | str | None" = None
-    channel: int | None = None
-    transpose: int = 0
-    fit: bool = False
-    fingering: str | None = None
-    model: str | None = None
-    hand: str = "builtin"
-    hands: str = "auto"  # both, right or left (one hand plays what it can), auto: hands_needed
-    keyboard: str = "auto"  # or a preset / range
-    force: bool = False
-    plot: str | None = None  # piano-roll PNG
-    audio: str | None = None  # WAV
-    video: str | None = None  # MP4
-    port: str | None = None  # live MIDI output port
-    view: bool = False  # replay in the interactive viewer
-    video_fps: float = 30.0
 
 
 @dataclass
@@ -116,8 +91,7 @@ def play(
     and ``report.json`` (and the piano roll, audio and video, if asked) into ``out``.
     The outputs appear together when the run ends, or not at all (:class:`Outputs`);
     existing ones are refused unless ``options.force``."""
-    if options.port and (options.video or options.view):
-        raise ConfigError("--port plays live and keeps no frames: render --video or --view in a separate run")
+    check_options(options)
     if options.view:
         _need_display()
     song = Path(song) if song is not None else DEFAULT_SONG
@@ -148,7 +122,7 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tu
         raise ConfigError(f"unknown --hands {options.hands!r}: choose auto, {', '.join(SIDES)}")
     keyboard = keyboard_for(score, sides=_sides(side)) if options.keyboard == "auto" else options.keyboard
     scene = build_scene(keyboard=keyboard, hand=options.hand, side=side)
-    model = PressModel.load(options.model, hand=options.hand) if options.model else PressModel.default(options.hand)
+    model = load_model(options)
     if side == "both":
         planner = TwoHandPlanner(scene, model, rehearse=options.rehearse)
     else:  # one hand plays what it can of every note

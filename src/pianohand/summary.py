@@ -16,7 +16,10 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from pianohand.fileio import atomic_open
-from pianohand.repertoire import Result
+from pianohand.rows import Result
+
+SUMMARY = "summary.md"
+PLOTS = ("f1.png", "f1_density.png", "tempo.png")
 
 FIGURES = (
     ("f1", "note F1 (50 ms)"),
@@ -69,14 +72,14 @@ def write_summary(rows: list[Result], out: str | Path, wall: float) -> Path:
     ]
     for r in rows:
         lines.append(
-            f"| {r.piece} | {r.notes} | {r.f1:.3f} | {r.tempo_factor:.2f} | {r.onset_median_ms:.1f} | "
-            f"{r.velocity_mae:.2f} | {r.status}{': ' + r.error if r.error else ''} |"
+            f"| {_cell(r.piece)} | {r.notes} | {r.f1:.3f} | {r.tempo_factor:.2f} | {r.onset_median_ms:.1f} | "
+            f"{r.velocity_mae:.2f} | {r.status}{': ' + _cell(r.error) if r.error else ''} |"
         )
     if ok:
         _plots(ok, out)
         lines += ["", "![F1 histogram](f1.png)", "", "![F1 against notes per second](f1_density.png)", ""]
         lines += ["![tempo factor per piece](tempo.png)"]
-    path = out / "summary.md"
+    path = out / SUMMARY
     with atomic_open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     return path
@@ -89,27 +92,32 @@ def _plots(ok: list[Result], out: Path) -> None:
     ax.hist(f1, bins=np.linspace(0, 1, 21), color="tab:blue")
     ax.set_xlabel("note F1 (50 ms) against the score as written")
     ax.set_ylabel("pieces")
-    _save(fig, out / "f1.png")
+    _save(fig, out / PLOTS[0])
     fig = Figure(figsize=(5, 3.2))
     ax = fig.subplots()
     ax.scatter([r.notes_per_second for r in ok], f1, s=14)
     ax.set_xlabel("written notes per second")
     ax.set_ylabel("note F1 (50 ms)")
     ax.set_ylim(0, 1.02)
-    _save(fig, out / "f1_density.png")
+    _save(fig, out / PLOTS[1])
     fig = Figure(figsize=(max(5, 0.3 * len(ok)), 3.4))
     ax = fig.subplots()
     ax.bar(range(len(ok)), [r.tempo_factor for r in ok], color="tab:orange")
     ax.axhline(1.0, color="k", lw=0.8)
     ax.set_xticks(range(len(ok)), [r.piece.split("/")[-1] for r in ok], rotation=70, fontsize=6)
     ax.set_ylabel("tempo factor (1: as written)")
-    _save(fig, out / "tempo.png")
+    _save(fig, out / PLOTS[2])
 
 
 def _save(fig: Figure, path: Path) -> None:
     fig.tight_layout()
     with atomic_open(path, "wb") as fh:
         fig.savefig(fh, format="png", dpi=100)
+
+
+def _cell(text: str) -> str:
+    """``text`` as one cell of a Markdown table (its pipes escaped, on one line)."""
+    return " ".join(text.replace("|", "\\|").split())
 
 
 def _count(rows: list[Result], status: str) -> int:

@@ -4,8 +4,11 @@ Local workers are processes of their own (spawned: nothing of the parent's state
 each playing one piece at a time; one that outlives the piece's timeout is stopped and a new
 one started. With Ray (an optional extra, ``pip install 'pianohand[ray]'``) every piece is a
 task of one CPU, as many in flight as the cluster has CPUs, a task past its timeout
-cancelled. Either way each result is handed to ``report`` as it comes, and a SIGINT stops
-the workers and leaves the rows reported so far.
+cancelled. Either way each result is handed to ``report`` as it comes, and a SIGINT (or a
+SIGTERM, which the command turns into one) stops the workers and leaves the rows reported
+so far. A worker stopped in a piece (its timeout, the run interrupted) is sent SIGTERM, on
+which it discards the piece's unfinished outputs; whatever a worker killed outright left
+behind is swept from the piece's folder after it.
 """
 
 from __future__ import annotations
@@ -22,8 +25,10 @@ from typing import Callable
 import torch
 
 from pianohand.cluster import ONE_THREAD, capacity, ray_session
+from pianohand.interrupts import terminate_as_interrupt
 from pianohand.performance import PlayOptions
-from pianohand.repertoire import Piece, Result, play_piece, timed_out
+from pianohand.repertoire import Piece, failed, play_piece, sweep, timed_out
+from pianohand.rows import Result
 
 POLL = 0.5  # s between looks at the workers
 READY = "ready"
@@ -46,12 +51,16 @@ def _one_thread():
 
 def _serve(conn) -> None:
     """A local worker: play the pieces it is sent until it is sent None (on one thread: the
-    workers share the cores)."""
+    workers share the cores); SIGTERM stops it, its piece's unfinished outputs discarded."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides what an interrupt stops
     torch.set_num_threads(1)
-    conn.send(READY)  # imported: a piece's time starts now
-    while (task := conn.recv()) is not None:
-        conn.send(play_piece(*task))
+    try:
+        with terminate_as_interrupt():
+            conn.send(READY)  # imported: a piece's time starts now
+            while (task := conn.recv()) is not None:
+                conn.send(play_piece(*task))
+    except (KeyboardInterrupt, EOFError, BrokenPipeError):  # stopped by the parent, or the parent is gone
+        pass
 
 
 class _Worker:
@@ -68,9 +77,15 @@ class _Worker:
         self.piece, self.started = piece, time.monotonic()
         self.conn.send((piece, out, options))
 
-    def stop(self) -> None:
+    def stop(self, out: str | None = None) -> None:
+        """End the process (SIGTERM, then SIGKILL after 5 s); with ``out``, sweep its piece's folder."""
         self.process.terminate()
         self.process.join(5)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join(5)
+        if out is not None and self.piece is not None:
+            sweep(out, self.piece)
 
 
 def run_local(
@@ -88,12 +103,8 @@ def run_local(
                 try:
                     message = conn.recv()
                 except EOFError:  # the worker died (out of memory, a crash in C)
-                    message = (
-                        Result(w.piece.name, w.piece.path, "error", error="its worker process died")
-                        if w.piece
-                        else None
-                    )
-                    pool[pool.index(w)] = _replace(w, context)
+                    message = failed(w.piece, "error", "its worker process died") if w.piece else None
+                    pool[pool.index(w)] = _replace(w, context, out)
                 if message == READY:
                     w.ready = True
                 elif message is not None:
@@ -101,22 +112,22 @@ def run_local(
                     w.piece = None
             for k, w in enumerate(pool):
                 if w.piece is not None and timeout and time.monotonic() - w.started > timeout:
-                    report(timed_out(w.piece, timeout))
-                    pool[k] = _replace(w, context)
+                    piece = w.piece
+                    pool[k] = _replace(w, context, out)
+                    report(timed_out(piece, timeout))
             for w in pool:
                 if w.ready and w.piece is None and queue:
                     w.give(queue.popleft(), out, options)
     finally:
         for w in pool:
-            if w.process.is_alive():
-                if w.piece is None and w.ready:
-                    w.conn.send(None)
-                    w.process.join(5)
-                w.stop()
+            if w.piece is None and w.ready and w.process.is_alive():
+                w.conn.send(None)
+                w.process.join(5)
+            w.stop(out)
 
 
-def _replace(worker: _Worker, context) -> _Worker:
-    worker.stop()
+def _replace(worker: _Worker, context, out: str) -> _Worker:
+    worker.stop(out)
     return _Worker(context)
 
 
@@ -135,22 +146,36 @@ def run_ray(
         task = ray.remote(num_cpus=1)(_ray_piece)
         cpus = capacity(ray)
         queue, pending = deque(todo), {}
-        while queue or pending:
-            while queue and len(pending) < cpus:
-                piece = queue.popleft()
-                pending[task.remote(piece, out, options)] = (piece, time.monotonic())
-            done, _ = ray.wait(list(pending), num_returns=1, timeout=POLL)
-            for ref in done:
-                piece, _ = pending.pop(ref)
-                try:
-                    report(ray.get(ref))
-                except Exception as exc:  # the task's worker died
-                    report(Result(piece.name, piece.path, "error", error=str(exc).splitlines()[0]))
-            for ref, (piece, started) in list(pending.items()):
-                if timeout and time.monotonic() - started > timeout:
-                    ray.cancel(ref, force=True)
-                    pending.pop(ref)
-                    report(timed_out(piece, timeout))
+        try:
+            while queue or pending:
+                while queue and len(pending) < cpus:
+                    piece = queue.popleft()
+                    pending[task.remote(piece, out, options)] = (piece, time.monotonic())
+                done, _ = ray.wait(list(pending), num_returns=1, timeout=POLL)
+                for ref in done:
+                    piece, _ = pending.pop(ref)
+                    try:
+                        report(ray.get(ref))
+                    except Exception as exc:  # the task's worker died
+                        report(failed(piece, "error", str(exc).splitlines()[0]))
+                for ref, (piece, started) in list(pending.items()):
+                    if timeout and time.monotonic() - started > timeout:
+                        _cancel(ray, ref, piece, out)
+                        pending.pop(ref)
+                        report(timed_out(piece, timeout))
+        finally:
+            for ref, (piece, _) in pending.items():
+                _cancel(ray, ref, piece, out)
+
+
+def _cancel(ray, ref, piece: Piece, out: str) -> None:
+    """Cancel a piece's task (its worker killed) and sweep what it left in the piece's folder."""
+    ray.cancel(ref, force=True)
+    try:
+        ray.wait([ref], timeout=5)
+    except Exception:  # a cancelled task's wait may raise: it is gone either way
+        pass
+    sweep(out, piece)
 
 
 def _ray_piece(piece: Piece, out: str, options: PlayOptions) -> Result:

@@ -6,13 +6,19 @@ from __future__ import annotations
 from pianohand.bounds import MAX_SECONDS, length_text
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import reference_span
+from pianohand.keyboard.layout import Keyboard
 from pianohand.keyboard.notes import note_name
 from pianohand.scene import Scene
 
 
 def check_keyboard(scene: Scene) -> None:
     """A ConfigError when the keyboard lacks keys the press poses are solved over."""
-    kb, (low, high) = scene.keyboard, reference_span(scene.hand.side)
+    check_keys(scene.keyboard, scene.hand.side)
+
+
+def check_keys(kb: Keyboard, side: str) -> None:
+    """A ConfigError when ``kb`` lacks keys the press poses of the hand(s) ``side`` are solved over."""
+    low, high = reference_span(side)
     if kb.lowest > low or kb.highest < high:
         raise ConfigError(
             f"the keyboard {note_name(kb.lowest)}-{note_name(kb.highest)} leaves out keys the hand's press poses "

@@ -21,6 +21,7 @@ from __future__ import annotations
 import csv
 import math
 import multiprocessing
+import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable, Iterator, Sequence
@@ -33,6 +34,7 @@ from pianohand.cluster import ordered, ray_session
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_text
 from pianohand.hand.fingers import REFERENCE_KEYS, Finger, parse_finger
+from pianohand.hand.shadow import LINKS
 from pianohand.ik import HandIK, HoverSpec
 from pianohand.ik.poses import PressPoses
 from pianohand.press.profile import (
@@ -46,7 +48,7 @@ from pianohand.press.profile import (
 )
 from pianohand.scene import Scene, build_scene
 from pianohand.sim import Simulator
-from pianohand.values import integer
+from pianohand.values import integer, pair
 from pianohand.version import __version__
 
 FIX = "give a collection CSV written by `pianohand collect`"
@@ -56,6 +58,81 @@ CHUNK = 0.1  # s simulated between checks for the target's note-on
 CONTROL_DT = 0.002
 #: Collection settings that place the hover pose (a planner must hover as the data was collected).
 HOVER_FIELDS = ("height", "thumb_height", "white_depth", "black_depth")
+
+
+def _joint_range(*names: str) -> tuple[float, float]:
+    """The range (rad) that spans the E3M5 joints ``names``."""
+    ranges = [link.joint.range for link in LINKS if link.joint is not None and link.joint.name in names]
+    return min(lo for lo, _ in ranges), max(hi for _, hi in ranges)
+
+
+#: The joint each press column commands and its range (rad) on the E3M5 hand — both hand
+#: models: the built-in one is generated from the Menagerie numbers. J2 and J3 have the same
+#: range on fingers 2-5; the servos' control ranges are the joints' (a target beyond is never
+#: reached). The columns a row's finger does not use are written as 0, inside them too.
+PRESS_JOINTS: dict[str, tuple[str, tuple[float, float]]] = {
+    "j2": ("the J2 of fingers 2-5", _joint_range("FFJ2", "MFJ2", "RFJ2", "LFJ2")),
+    "j3": ("the J3 of fingers 2-5", _joint_range("FFJ3", "MFJ3", "RFJ3", "LFJ3")),
+    "j4": ("the thumb's THJ4", _joint_range("THJ4")),
+}
+JOINT_TOLERANCE = 1e-3  # rad a joint target may lie past its joint's limit (rounding of π/2 and the like)
+DELAY_TOLERANCE = 0.01  # s a note-on may come after the watch ends (the chunks' rounding to physics steps)
+#: The CollectSettings ranges and the press column each draws.
+RANGE_COLUMNS = {"j2_range": "j2", "j3_range": "j3", "j4_range": "j4", "time_range": "time_from_start"}
+
+
+def outside(column: str, x: float, time_from_start: float = math.nan) -> str | None:
+    """The physical range of a collection's ``column`` as text when ``x`` lies outside it
+    (NaN does), else None: a joint target within its joint's range, a ``time_from_start``
+    in (0, MAX_PRESS_SECONDS], a ``duration_to_signal`` from 0 to the end of the watch over
+    the press (``time_from_start`` + HOLD_AFTER: :meth:`Presser.press` watches no longer)."""
+    if column in PRESS_JOINTS:
+        joint, (lo, hi) = PRESS_JOINTS[column]
+        ok = lo - JOINT_TOLERANCE <= x <= hi + JOINT_TOLERANCE
+        text = f"{lo:g}..{hi:g} rad (the range of {joint})"
+    elif column == "time_from_start":
+        ok = 0 < x <= MAX_PRESS_SECONDS
+        text = f"(0, {MAX_PRESS_SECONDS:g}] s (the longest press a collection draws)"
+    elif column == "duration_to_signal":
+        end = time_from_start + HOLD_AFTER
+        ok = 0 <= x <= end + DELAY_TOLERANCE
+        text = f"0..{end:.6g} s (time_from_start + {HOLD_AFTER:g} s: a press is watched no longer)"
+    else:
+        raise KeyError(column)
+    return None if ok else text
+
+
+def check_range(name: str, lo: float, hi: float, what: str | None = None) -> None:
+    """A ConfigError unless ``(lo, hi)``, the CollectSettings range ``name`` (called
+    ``what`` in the message), is finite, ordered and within its column's physical range
+    (:func:`outside`)."""
+    what = what or name
+    if not (lo <= hi) or not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ConfigError(f"{what} must be (low, high) with low ≤ high, got {(lo, hi)}")
+    column = RANGE_COLUMNS[name]
+    if outside(column, lo) is None and outside(column, hi) is None:
+        return
+    if column == "time_from_start":
+        raise ConfigError(
+            f"{what} must lie in (0, {MAX_PRESS_SECONDS:g}] s (a press's time_from_start), got {(lo, hi)}"
+        )
+    joint, (jlo, jhi) = PRESS_JOINTS[column]
+    raise ConfigError(
+        f"{what} must lie within {jlo:g}..{jhi:g} rad, the range of {joint} (its servo goes no further), got {(lo, hi)}"
+    )
+
+
+def header_ranges(header: dict[str, str]) -> dict[str, tuple[float, float]]:
+    """The CollectSettings ranges a collection's header gives, each checked by
+    :func:`check_range`: a ConfigError naming the first that is not ``LOW,HIGH`` within it."""
+    out = {}
+    for name in RANGE_COLUMNS:
+        if name in header:
+            what = f"the header's {name}"
+            lo, hi = pair(header[name], what)
+            check_range(name, lo, hi, what)
+            out[name] = (lo, hi)
+    return out
 
 
 @dataclass(frozen=True)
@@ -86,15 +163,8 @@ class CollectSettings:
         object.__setattr__(self, "fingers", tuple(parse_finger(f).code for f in self.fingers))
         if not self.fingers or not self.keys:
             raise ConfigError("a collection needs at least one finger and one key")
-        for name in ("j2_range", "j3_range", "j4_range", "time_range"):
-            lo, hi = getattr(self, name)
-            if not (lo <= hi) or not (math.isfinite(lo) and math.isfinite(hi)):
-                raise ConfigError(f"{name} must be (low, high) with low ≤ high, got {(lo, hi)}")
-        if not 0 < self.time_range[0] <= self.time_range[1] <= MAX_PRESS_SECONDS:
-            raise ConfigError(
-                f"time_range must lie in (0, {MAX_PRESS_SECONDS:g}] s (a press's time_from_start), "
-                f"got {self.time_range}"
-            )
+        for name in RANGE_COLUMNS:
+            check_range(name, *getattr(self, name))
 
     def hover_spec(self) -> HoverSpec:
         """The :class:`~pianohand.ik.HoverSpec` these presses hover by."""
@@ -325,19 +395,61 @@ def read_header(path: str | Path) -> dict[str, str]:
     return out
 
 
+def torn_row(text: str) -> int | None:
+    """Where the torn last row of a collection's text starts — a row after the column header
+    without its newline, as an interrupted write leaves it (even one that looks whole may
+    be cut mid-number) — or None."""
+    if not text or text.endswith("\n"):
+        return None
+    cut = text.rfind("\n") + 1
+    if text.startswith("#", cut):
+        return None
+    above = (ln for ln in text[:cut].splitlines() if ln and not ln.startswith("#"))
+    return cut if next(above, None) is not None else None
+
+
 def existing_attempts(path: str | Path) -> set[int]:
-    """The attempt numbers a collection file already holds."""
-    rows = csv.reader(line for line in read_text(path, "collection", FIX).splitlines() if not line.startswith("#"))
+    """The attempt numbers a collection file already holds: its whole rows (a torn last row
+    is none; :func:`collect` drops it when it resumes)."""
+    text = read_text(path, "collection", FIX)
+    cut = torn_row(text)
+    text = text if cut is None else text[:cut]
+    rows = csv.reader(line for line in text.splitlines() if not line.startswith("#"))
     header = next(rows, None)
     if header is None or tuple(header) != COLUMNS:
         raise ConfigError(f"{path} is not a pianohand collection (expected columns {', '.join(COLUMNS)})")
     done = set()
     for n, r in enumerate((r for r in rows if r), start=1):
+        if len(r) != len(COLUMNS):
+            raise ConfigError(
+                f"{path}: row {n} has {len(r)} field(s), not the {len(COLUMNS)} of a collection row; fix or remove it"
+            )
         try:
             done.add(integer(r[0], "attempt", 0))
         except ConfigError as exc:
             raise ConfigError(f"{path}: row {n}: {exc}; fix or remove it") from None
     return done
+
+
+def _mend_tail(path: Path) -> None:
+    """Make a collection file end where a row may be appended: a torn last row
+    (:func:`torn_row`) is cut off — truncated, in one call, back to the newline
+    before it: its attempt is made again, the same — and a last comment or column header
+    without its newline gets one."""
+    raw = path.read_bytes()
+    if not raw or raw.endswith(b"\n"):
+        return
+    try:
+        torn = torn_row(raw.decode("utf-8")) is not None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path} is not UTF-8 text: {FIX}") from None
+    with open(path, "r+b") as fh:
+        if fh.seek(0, os.SEEK_END) != len(raw):
+            raise ConfigError(f"{path} changed while it was being read: is another collection writing it?")
+        if torn:
+            fh.truncate(raw.rfind(b"\n") + 1)
+        else:
+            fh.write(b"\n")
 
 
 def collect(
@@ -377,6 +489,7 @@ def collect(
                 f"vs {mine[differ[0]]!r}): resume with the same settings"
             )
         done = existing_attempts(path)
+        _mend_tail(path)
     else:
         path.parent.mkdir(parents=True, exist_ok=True)
         with open(path, "w", newline="") as fh:

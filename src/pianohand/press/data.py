@@ -13,7 +13,8 @@ import numpy as np
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_text
 from pianohand.hand.fingers import parse_finger
-from pianohand.press.collect import COLUMNS, read_header
+from pianohand.keyboard.layout import Keyboard
+from pianohand.press.collect import COLUMNS, header_ranges, outside, read_header, torn_row
 from pianohand.values import integer
 
 INTEGERS = {"attempt": (0, None), "key": (0, 127), "velocity": (0, 127), "others": (0, 127)}  # column: range
@@ -46,15 +47,40 @@ class PressData:
         return np.stack([self.j2[m], self.j3[m], self.time_from_start[m]], axis=1)
 
 
+def _key_range(path: Path, header: dict[str, str]) -> tuple[int, int, str]:
+    """The keys a collection may hold (MIDI numbers) and a text for them: those of the
+    keyboard its header names, else MIDI's 0..127."""
+    if "keyboard" not in header:
+        return 0, 127, "0..127 (MIDI)"
+    try:
+        kb = Keyboard.parse(header["keyboard"])
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: the header's keyboard {header['keyboard']!r} is not one ({exc}): fix it") from None
+    return kb.lowest, kb.highest, f"{kb.lowest}..{kb.highest} (the collected keyboard {header['keyboard']})"
+
+
+def _cell(v: str) -> str:
+    """A cell for a message, shortened."""
+    return v if len(v) <= 24 else v[:21] + "..."
+
+
 def load_press_data(path: str | Path) -> PressData:
     """Read a collection CSV; a clear error for a missing file, an empty one, missing
-    columns, unparsable or NaN values, or unknown fingers."""
+    columns, a torn last row, unparsable or NaN values, unknown fingers, header ranges or
+    values outside their physical ranges (:func:`~pianohand.press.collect.outside`: joint
+    targets within the hand's joint ranges, a time_from_start in (0, MAX_PRESS_SECONDS], a
+    press sounding no later than it was watched) or keys off the collected keyboard."""
     path = Path(path)
     fix = "collect data first with `pianohand collect`"
     text = read_text(path, "collection", fix)
     if not text.strip():
         raise ConfigError(f"{path} is empty: {fix}")
     header = read_header(path)
+    try:
+        header_ranges(header)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}; fix the header or collect again") from None
+    key_lo, key_hi, keys = _key_range(path, header)
     raw = text.encode("utf-8")
     lines = [ln for ln in text.splitlines() if ln and not ln.startswith("#")]
     reader = csv.reader(lines)
@@ -68,32 +94,47 @@ def load_press_data(path: str | Path) -> PressData:
     rows = [r for r in reader if r]
     if not rows:
         raise ConfigError(f"{path} has no press rows: collect some with `pianohand collect`")
+    if torn_row(text) is not None:
+        raise ConfigError(
+            f"{path}: row {len(rows)} has no newline after it: the file was cut off mid-write (an interrupted "
+            "collection?), so the row may be too; `pianohand collect --resume` drops it, or remove it"
+        )
     out: dict[str, list] = {c: [] for c in COLUMNS}
     for n, r in enumerate(rows, start=1):
         try:
+            got = {}
             for c in COLUMNS:
                 v = r[idx[c]]
                 if c == "finger":
-                    out[c].append(parse_finger(v).code)
+                    got[c] = parse_finger(v).code
                 elif c in INTEGERS:
-                    out[c].append(integer(v, c, *INTEGERS[c]))
+                    got[c] = integer(v, c, *INTEGERS[c])
                 elif c == "duration_to_signal":
-                    out[c].append(float(v) if v else math.nan)
+                    got[c] = float(v) if v else math.nan
                 else:
-                    out[c].append(float(v))
+                    got[c] = float(v)
+        except ConfigError as exc:  # before ValueError, which it is
+            raise ConfigError(f"{path}: row {n}: {exc}; fix or remove it") from None
         except (IndexError, ValueError) as exc:
             raise ConfigError(f"{path}: row {n} is malformed ({exc}); fix or remove it") from None
-        except ConfigError as exc:
-            raise ConfigError(f"{path}: row {n}: {exc}") from None
+        for c in ("j2", "j3", "j4", "time_from_start", "duration_to_signal"):
+            x = got[c]
+            if c == "duration_to_signal" and math.isnan(x):
+                if got["velocity"] > 0:
+                    raise ConfigError(f"{path}: row {n} sounded but has no duration_to_signal; fix or remove it")
+                continue
+            if not math.isfinite(x):
+                raise ConfigError(f"{path}: row {n} has a NaN or infinite {c}; fix or remove it")
+            text_range = outside(c, x, got["time_from_start"])
+            if text_range is not None:
+                raise ConfigError(
+                    f"{path}: row {n}: {c} {_cell(r[idx[c]])} lies outside {text_range}; fix or remove it"
+                )
+        if not key_lo <= got["key"] <= key_hi:
+            raise ConfigError(f"{path}: row {n}: key {got['key']} lies outside {keys}; fix or remove it")
+        for c in COLUMNS:
+            out[c].append(got[c])
     arrays = {c: np.asarray(v) for c, v in out.items()}
-    for c in ("j2", "j3", "j4", "time_from_start", "velocity"):
-        if not np.all(np.isfinite(arrays[c].astype(float))):
-            k = int(np.flatnonzero(~np.isfinite(arrays[c].astype(float)))[0]) + 1
-            raise ConfigError(f"{path}: row {k} has a NaN or infinite {c}; fix or remove it")
-    sounded = arrays["velocity"] > 0
-    if np.any(sounded & ~np.isfinite(arrays["duration_to_signal"])):
-        k = int(np.flatnonzero(sounded & ~np.isfinite(arrays["duration_to_signal"]))[0]) + 1
-        raise ConfigError(f"{path}: row {k} sounded but has no duration_to_signal; fix or remove it")
     return PressData(
         header,
         arrays["finger"],

@@ -17,11 +17,13 @@ import numpy as np
 import torch
 
 from pianohand.assets import asset
+from pianohand.bounds import MAX_PRESS_SECONDS
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_input
 from pianohand.hand.fingers import FINGERS, parse_finger
 from pianohand.press.calibration import choose, played_range, release_delays, table
 from pianohand.press.checksum import contents_digest
+from pianohand.press.collect import PRESS_JOINTS, header_ranges, outside
 from pianohand.press.duration import DurationMLP
 from pianohand.press.format import FORMAT, READS, key_model, save
 from pianohand.press.mdn import MDN, most_likely
@@ -88,6 +90,12 @@ class PressModel:
             intact = False
         if not intact:
             raise ConfigError(f"{path} is damaged (its fields do not match their checksum): retrain it")
+        problem = _unphysical(contents)
+        if problem is not None:
+            raise ConfigError(
+                f"{path} was trained on data outside the physical ranges ({problem}): "
+                "retrain it with `pianohand train-mdn`, which checks them"
+            )
         try:
             return cls(contents, str(path))
         except (KeyError, RuntimeError, TypeError, ValueError, AttributeError) as exc:
@@ -203,6 +211,33 @@ class PressModel:
         """The press delay of ``params``: the one measured (calibration or rehearsal) if
         any, else the regressor's."""
         return params.press_delay if math.isfinite(params.press_delay) else self.press_delay(params.finger, params)
+
+
+def _unphysical(contents: dict) -> str | None:
+    """What in a model's contents shows data outside the physical ranges
+    (:func:`~pianohand.press.collect.outside`), or None: its collections' header ranges,
+    and per network the mean and spread of each press parameter (a mean of values within
+    a range lies within it) and the finite normalisations. Contents of another shape are
+    left to :class:`PressModel`, which calls them damaged."""
+    try:
+        headers = [contents.get("data_header", {})] + [m.get("data_header", {}) for m in contents.get("merged", [])]
+        for head in headers:
+            header_ranges(head)
+        for colour, group in (("", contents["fingers"]), (" on black keys", contents.get("black", {}))):
+            for finger, f in group.items():
+                code = f"{finger}{colour}"
+                norms = [*f["x_norm"], *f["d_norm"], *f["y_norm"][0], *f["y_norm"][1]]
+                if not all(math.isfinite(float(x)) for x in norms):
+                    return f"finger {code}: a NaN or infinite normalisation"
+                for name, mean, spread in zip(f["params"], *f["y_norm"]):
+                    lo, hi = PRESS_JOINTS[name][1] if name in PRESS_JOINTS else (0.0, MAX_PRESS_SECONDS)
+                    if outside(name, float(mean)) is not None or not 0 < float(spread) <= max(hi - lo, 1.0):
+                        return f"finger {code}: {name} of mean {float(mean):.3g} and spread {float(spread):.3g}"
+    except ConfigError as exc:
+        return str(exc)
+    except (AttributeError, KeyError, TypeError, ValueError, IndexError):
+        return None
+    return None
 
 
 def default_model_path(hand: str = "builtin") -> Path:
