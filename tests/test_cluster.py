@@ -45,20 +45,22 @@ def test_collect_ray_without_the_extra_is_one_line(tmp_path):
     assert r.exit_code == 2 and "pip install 'pianohand[ray]'" in r.output and "Traceback" not in r.output
 
 
-def _interrupt_after_first_row(cmd: list[str], path: Path, rows_before: int) -> bytes:
-    """Run the CLI ``cmd``, SIGINT it once ``path`` has more than ``rows_before`` lines; its stderr."""
+def _interrupt_after_first_row(cmd: list[str], path: Path, rows_before: int, sig=signal.SIGINT) -> bytes:
+    """Run the CLI ``cmd``, send it ``sig`` once ``path`` has more than ``rows_before`` lines; its stderr."""
     proc = subprocess.Popen(cmd, env={**os.environ, "COLUMNS": "200"}, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 180
     while time.monotonic() < deadline and not (path.exists() and path.read_text().count("\n") > rows_before):
         time.sleep(0.2)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2, err
     return err
 
 
-@pytest.mark.parametrize("where", ["workers", "ray"])
-def test_collect_interrupted_and_resumed_writes_the_file_of_one_run(tmp_path, where):
+@pytest.mark.parametrize(
+    "where, sig", [("workers", signal.SIGINT), ("workers", signal.SIGTERM), ("ray", signal.SIGINT)]
+)
+def test_collect_interrupted_and_resumed_writes_the_file_of_one_run(tmp_path, where, sig):
     if where == "ray" and not HAS_RAY:
         pytest.skip("Ray is not installed (pip install '.[ray]')")
     # Ray runs every chunk of 32 at once on two CPUs: enough of them that some are left.
@@ -71,7 +73,7 @@ def test_collect_interrupted_and_resumed_writes_the_file_of_one_run(tmp_path, wh
     cmd += ["--workers", "2", "--seed", "7", "--fingers", "ff,th", "--keys", "C4", "--keyboard", "53-72"]
     cmd += ["--ray"] if where == "ray" else []
     header = len(settings.header()) + 1
-    err = _interrupt_after_first_row(cmd, path, header)
+    err = _interrupt_after_first_row(cmd, path, header, sig)
     assert b"--resume" in err
     assert header < path.read_text().count("\n") < header + count
     subprocess.run(cmd + ["--resume"], check=True, capture_output=True)

@@ -147,6 +147,8 @@ def localize(
         ]
     except PianohandError as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        _fail(PianohandError("interrupted: nothing was written"))
     console.print(
         f"probe calibration: edge offset {cal.edge_offset * 1e3:.2f} mm, lateral offset {cal.lateral_offset * 1e3:.2f} mm"
     )
@@ -204,6 +206,12 @@ def reach(
             write_heatmap(table, outputs.path("png"))
     except PianohandError as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        _fail(
+            PianohandError(
+                "interrupted: nothing was written (reach.csv and reach.png appear only when the run finishes)"
+            )
+        )
     except OSError as exc:
         _fail(PianohandError(f"cannot write to {out}: {exc.strerror}; choose another --out folder"))
     t = Table(title=f"finger pairs from {note_name(base_note)}: widest interval (semitones)")
@@ -582,6 +590,8 @@ def experiment(
             console.print(f"all experiments: {time.perf_counter() - t0:.0f} s; wrote {page}")
     except PianohandError as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        _fail(PianohandError("interrupted: each experiment that finished keeps its files; run the others again"))
     except OSError as exc:
         _fail(PianohandError(f"cannot write the outputs: {exc.strerror} ({exc.filename}); choose another --out"))
 
@@ -647,6 +657,12 @@ def train_mdn(
         save(contents, out)
     except PianohandError as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        _fail(
+            PianohandError(
+                f"interrupted: {out} was not written (a model appears only when training and calibration finish)"
+            )
+        )
     except OSError as exc:
         _fail(PianohandError(f"cannot write {out}: {exc.strerror}"))
     table = Table(title=f"press models (trained in {trained:.1f} s, {time.perf_counter() - t0:.1f} s in all)")
@@ -708,6 +724,8 @@ def calibrate_model(
         save(contents, out or model)
     except PianohandError as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        _fail(PianohandError(f"interrupted: {out or model} is as it was"))
     except OSError as exc:
         _fail(PianohandError(f"cannot write {out or model}: {exc.strerror}"))
     _print_calibration(contents["calibration"])
