@@ -452,6 +452,12 @@ def play(
     console.print(t)
     for s in perf.plan.skipped:
         console.print(f"skipped: {s.reason} (at {s.note.onset:.2f} s)")
+    repaired = perf.score.repaired
+    if repaired:
+        console.print(
+            f"{len(repaired)} notes the file gives no length or no end: played as the shortest note, or held to "
+            f"their key's next note-on; the first: {repaired[0].reason} (report.json lists them)"
+        )
     refingered = [a for a in perf.plan.adjustments if a.kind == "refingered"]
     if refingered:
         console.print(

@@ -65,8 +65,9 @@ class Report:
     simulation_seconds: float
     simulated_seconds: float
     matches: list = field(default_factory=list)  # (planned index, played index, onset error s, velocity error)
-    #: Per hand that played ("right", "left"): notes written and planned for it, the share of
-    #: its written notes played (±50 ms), onset error and velocity MAE over its matched notes.
+    #: Per hand that played ("right", "left": the plan's, each present even if all its notes were
+    #: skipped): notes written and planned for it, the share of its written notes played
+    #: (±50 ms), onset error and velocity MAE over its matched notes.
     by_hand: dict = field(default_factory=dict)
     #: When the two hands came into contact in the simulation (a fault; empty for one hand).
     hands_touched: list = field(default_factory=list)
@@ -260,13 +261,15 @@ def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) ->
 
 
 def _by_hand(plan: Plan, matches: list) -> dict:
-    """The figures of each hand (see :attr:`Report.by_hand`); notes without a hand are the right hand's."""
-    hand_of = [p.note.hand or "right" for p in plan.notes]
+    """The figures of each hand that played (see :attr:`Report.by_hand`), keyed by the hand
+    that plays each note (:meth:`Plan.side_of`, not the score's label): every hand of the
+    plan, one whose notes were all skipped too."""
+    hand_of = [plan.side_of(p.note) for p in plan.notes]
     out = {}
-    for side in sorted(set(hand_of), reverse=True):
+    for side in plan.sides:
         mine = [m for m in matches if hand_of[m[0]] == side]
         planned = hand_of.count(side)
-        written = planned + sum(1 for k in plan.skipped if (k.note.hand or "right") == side and k.kind not in UNCOUNTED)
+        written = planned + sum(1 for k in plan.skipped if plan.side_of(k.note) == side and k.kind not in UNCOUNTED)
         out[side] = {
             "written": written,
             "planned": planned,

@@ -197,14 +197,15 @@ def _clean(x):
 
 
 def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions, keyboard: str) -> None:
-    """``report.json``: the metrics, the settings, every planned and played note."""
+    """``report.json``: the metrics, the settings, every planned and played note, and the
+    notes the file gave no length or no end, as they were played (:attr:`Score.repaired`)."""
     plan, rec = perf.plan, perf.recording
     data = {
         "song": str(song),
         "pianohand": __version__,
         "keyboard": keyboard,
         "hand": options.hand,
-        "hands": sorted({p.note.hand or "right" for p in plan.notes}),
+        "hands": sorted(plan.sides),  # the hands that played, whatever the score's labels
         "tempo_mode": plan.tempo_mode,
         "strict": options.strict,
         "uniform": options.uniform,
@@ -226,6 +227,17 @@ def write_report(perf: Performance, path: Path, song: Path, options: PlayOptions
             for n in plan.notes
         ],
         "played": [{"onset": a, "offset": b, "pitch": p, "velocity": v} for a, b, p, v in rec.notes_played()],
+        "repaired": [
+            {
+                "onset": r.note.onset,
+                "offset": r.note.offset,
+                "pitch": r.note.pitch,
+                "name": note_name(r.note.pitch),
+                "kind": r.kind,
+                "reason": r.reason,
+            }
+            for r in perf.score.repaired
+        ],
         "pedal": {"planned": [list(iv) for iv in plan.pedal], "played": [list(iv) for iv in rec.pedal()]},
     }
     data["metrics"].pop("matches", None)

@@ -150,10 +150,9 @@ class Planner:
         uniform: bool = False,
         corrections: Corrections = NONE,
     ) -> Staged:
-        """Everything :meth:`plan` does before the notes are scheduled: ``score`` fitted to
-        the keyboard, fingered for this hand and built (with the arm strokes its loud notes
-        are worth), and this hand's own timeline; a TempoError when ``strict`` and the hand
-        cannot keep the tempo."""
+        """Everything :meth:`plan` does before the notes are scheduled: ``score`` fitted to the keyboard, fingered
+        for this hand and built (with the arm strokes its loud notes are worth), and this hand's own timeline; a
+        TempoError when ``strict`` and the hand cannot keep the tempo."""
         kb = self.scene.keyboard
         if not score.notes:
             raise ConfigError(f"{score.name} has no notes to play")
@@ -204,6 +203,7 @@ class Planner:
             untrained_chords=built.untrained,
             rehearsed=staged.rehearsed,
             hand_presses={k: c.hand_press for k, c in enumerate(built.chords) if c.hand_press is not None},
+            sides=(self.scene.hand.side,),
         )
 
     def _stroked(

@@ -264,4 +264,5 @@ class TwoHandPlanner:
             untrained_chords=sum(p.untrained_chords for p in plans.values()),
             rehearsed=any(p.rehearsed for p in plans.values()),
             hand_presses=presses,
+            sides=("right", "left"),
         )

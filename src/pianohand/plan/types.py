@@ -157,6 +157,12 @@ class Plan:
     rehearsed: bool = False  # those chords were rehearsed
     hand_presses: Mapping[int, HandPress] = field(default_factory=dict)  # chord index -> its hand press
     pedal: tuple[tuple[float, float], ...] = ()  # (down, up) plan times of the sustain pedal
+    sides: tuple[str, ...] = ("right",)  # the hands that play it: the scene's
+
+    def side_of(self, note: Note) -> str:
+        """The hand that plays ``note`` (or would have, for a note skipped): the plan's one
+        hand, whatever the score labels it; of two, the hand the note was given to."""
+        return self.sides[0] if len(self.sides) == 1 else (note.hand or "right")
 
     @property
     def played_tempo(self) -> float:

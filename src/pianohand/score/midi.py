@@ -3,7 +3,14 @@
 The bytes are read once (:func:`~pianohand.fileio.read_input`) and checked before
 pretty_midi sees them: the header (format, SMPTE timing, ticks per beat), the chunks
 (mido), every tempo, the last tick, the length in seconds and the number of notes
-(:mod:`pianohand.bounds`). pretty_midi then pairs the notes and reads the tempo map.
+(:mod:`pianohand.bounds`). pretty_midi then pairs the notes and reads the tempo map —
+after the notes it would lose are ended (:mod:`~pianohand.score.pairing`): a note whose
+note-off falls on its note-on's tick (after it or just before it) sounds SHORTEST_NOTE (or
+until its key's next note-on, if sooner), a note-on never ended sounds until its key's next
+note-on in its track, or else to the end of the file; the score lists each
+(:attr:`Score.repaired`). The sustain pedal is
+read from every track and channel (pretty_midi keeps it only where there are notes): see
+:func:`load_midi`.
 """
 
 from __future__ import annotations
@@ -11,7 +18,8 @@ from __future__ import annotations
 import io
 import struct
 import warnings
-from dataclasses import dataclass
+from collections import defaultdict
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import mido
@@ -21,21 +29,28 @@ import pretty_midi
 from pianohand.bounds import MAX_NOTES, MAX_SECONDS, MAX_TICKS, length_text
 from pianohand.errors import ConfigError
 from pianohand.fileio import read_input
+from pianohand.keyboard.notes import note_name
 from pianohand.score.hands import track_hands
-from pianohand.score.pedal import SUSTAIN_CC, Intervals, pedal_intervals
-from pianohand.score.score import Note, Score
+from pianohand.score.pairing import NEVER_ENDED, NEXT, SHORTEST, Scan, repair, scan
+from pianohand.score.pedal import SUSTAIN_CC, pedal_intervals
+from pianohand.score.score import SHORTEST_NOTE, Note, Repair, Score
 from pianohand.values import integer
 
 FIX = "give a standard MIDI file (.mid)"
+DRUMS = 9  # the General MIDI drum channel: its notes and pedal are not the piano's
 
 
 @dataclass(frozen=True)
 class MidiFile:
-    """A checked MIDI file: mido's parse of it and pretty_midi's notes and tempo map."""
+    """A checked MIDI file, its lost notes ended: mido's parse of it, pretty_midi's notes and
+    tempo map, what :func:`~pianohand.score.pairing.scan` found in it, and the notes repaired
+    (as :func:`~pianohand.score.pairing.repair` gives them)."""
 
     path: Path
     mido: mido.MidiFile
     pretty: pretty_midi.PrettyMIDI
+    scan: Scan
+    repairs: dict = field(default_factory=dict)
 
 
 def _timeline(messages, ticks_per_beat: int, path: Path):
@@ -110,44 +125,61 @@ def read_midi(path: str | Path) -> MidiFile:
             mf = mido.MidiFile(file=io.BytesIO(raw))
             _check(mf, path)
             pm = pretty_midi.PrettyMIDI(io.BytesIO(raw))
+            found, repairs = scan(mf), {}
+            if found.lost:  # the notes pretty_midi would lose, ended in the file it reads
+                mf, fixed, repairs = repair(mf, found, lambda tick: _shortest(pm, tick))
+                pm = pretty_midi.PrettyMIDI(io.BytesIO(fixed))
+                found = scan(mf)
     except ConfigError:
         raise
     except Exception as exc:  # mido raises EOFError, OSError, KeyError, ValueError... on damage
         detail = str(exc).splitlines()[0][:100] if str(exc) else type(exc).__name__
         raise ConfigError(f"{path} is a damaged or truncated MIDI file ({detail}): re-export it") from None
-    return MidiFile(path, mf, pm)
+    return MidiFile(path, mf, pm, found, repairs)
 
 
-def _channel_pedal(mf: mido.MidiFile, path: Path, channel: int, end: float) -> Intervals:
-    """The sustain pedal of one MIDI channel."""
-    changes = [
+def _shortest(pm: pretty_midi.PrettyMIDI, tick: int) -> int:
+    """The first tick SHORTEST_NOTE or more after ``tick`` (on pretty_midi's tempo map), within
+    the ticks a file may have (a note on ticks finer than that ends at the last one)."""
+    start, last = pm.tick_to_time(tick), MAX_TICKS - 1
+    end = max(tick + 1, min(int(pm.time_to_tick(start + SHORTEST_NOTE)), last))
+    while end < last and pm.tick_to_time(end) - start < SHORTEST_NOTE - 1e-9:
+        end += 1
+    return end
+
+
+def _channel_pedal(mf: mido.MidiFile, path: Path, channels: set[int]) -> list[tuple[float, int]]:
+    """The sustain pedal's changes (s, value) on ``channels``, every track's."""
+    return [
         (t, msg.value)
         for messages in _timelines(mf)
         for _, t, msg in _timeline(messages, mf.ticks_per_beat, path)
-        if msg.type == "control_change" and msg.channel == channel and msg.control == SUSTAIN_CC
+        if msg.type == "control_change" and msg.channel in channels and msg.control == SUSTAIN_CC
     ]
-    return pedal_intervals(changes, end)
 
 
-def _channel_notes(mf: mido.MidiFile, path: Path, channel: int) -> list[Note]:
-    """Notes of one MIDI channel (pretty_midi does not keep channels), in seconds: a note
-    sounding again before its note-off ends where the new one begins."""
+def _channel_notes(mf: mido.MidiFile, path: Path, channel: int) -> list[tuple[Note, int, int]]:
+    """Notes of one MIDI channel (pretty_midi does not keep channels), in seconds, each with
+    the ticks of its note-on and its end: a note sounding again before its note-off ends where
+    the new one begins; as pretty_midi reads them, a note-off on a note's own tick does not end it."""
     notes = []
     for messages in _timelines(mf):
-        open_: dict[int, tuple[float, int]] = {}
-        for _, t, msg in _timeline(messages, mf.ticks_per_beat, path):
+        open_: dict[int, list[tuple[float, int, int]]] = {}
+        for tick, t, msg in _timeline(messages, mf.ticks_per_beat, path):
             if getattr(msg, "channel", None) != channel or msg.type not in ("note_on", "note_off"):
                 continue
-            if msg.note in open_:
-                on, vel = open_.pop(msg.note)
-                notes.append(Note(on, t, msg.note, vel))
+            begun = open_.get(msg.note, [])
+            if begun and begun[0][1] != tick:
+                notes += [(Note(on, t, msg.note, vel), at, tick) for on, at, vel in open_.pop(msg.note)]
             if msg.type == "note_on" and msg.velocity > 0:
-                open_[msg.note] = (t, msg.velocity)
+                open_.setdefault(msg.note, []).append((t, tick, msg.velocity))
     return notes
 
 
-def _instruments(pm: pretty_midi.PrettyMIDI, path: Path, track: "int | str | None") -> list:
-    instruments = [i for i in pm.instruments if not i.is_drum]
+def _instruments(midi: MidiFile, track: "int | str | None") -> list[int]:
+    """The indices of the non-drum instruments ``track`` picks (None: all of them)."""
+    pm, path = midi.pretty, midi.path
+    instruments = [k for k, i in enumerate(pm.instruments) if not i.is_drum]
     if track is None:
         return instruments
     if not instruments:
@@ -159,18 +191,64 @@ def _instruments(pm: pretty_midi.PrettyMIDI, path: Path, track: "int | str | Non
                 f"(choose 0..{len(instruments) - 1})"
             )
         return [instruments[track]]
-    names = [i.name for i in instruments]
+    names = [pm.instruments[k].name for k in instruments]
     if track not in names:
         raise ConfigError(f"{path} has no track named {track!r} (it has {', '.join(map(repr, names)) or 'none'})")
-    return [i for i in instruments if i.name == track]
+    return [k for k in instruments if pm.instruments[k].name == track]
+
+
+def _track_pedal(midi: MidiFile, chosen: list[int] | None) -> list[tuple[float, int]]:
+    """The sustain pedal's changes (s, value) for the instruments ``chosen`` (None: every
+    track): see :func:`load_midi`."""
+    found = midi.scan
+    changes = [(i, c, tick, v) for i, c, tick, v in found.pedal if c != DRUMS]
+    if chosen is not None:
+        tracks = {found.instruments[k][2] for k in chosen}
+        mine = [e for e in changes if e[0] in tracks]
+        changes = mine or [e for e in changes if e[0] not in found.noted_tracks]
+    return [(midi.pretty.tick_to_time(tick), v) for _, _, tick, v in changes]
+
+
+def _repaired(keyed: list[tuple[Note, tuple, int]], repairs: dict) -> list[Repair]:
+    """The notes of ``keyed`` (each with its note-on's key in ``repairs`` and its end tick)
+    that ``repairs`` ended, each with the reason (of the notes on one key, those ending
+    nearest the repair's end)."""
+    out, candidates = [], defaultdict(list)
+    for note, key, off in keyed:
+        if key in repairs:
+            candidates[key].append((note, off))
+    for key, mine in candidates.items():
+        for kind, until, end in repairs[key][: len(mine)]:
+            note, off = mine.pop(min(range(len(mine)), key=lambda j: 0 if end is None else abs(mine[j][1] - end)))
+            out.append(Repair(note, _reason(note, kind, until), kind))
+    return sorted(out, key=lambda r: (r.note.onset, r.note.pitch))
+
+
+def _reason(note: Note, kind: str, until: str) -> str:
+    at = f"{note_name(note.pitch)} at {note.onset:.3f} s"
+    if kind == NEVER_ENDED:
+        why = "when its key is struck again" if until == NEXT else "the end of the piece"
+        return f"{at} is never ended: held to {note.offset:.3f} s, {why}"
+    why = {SHORTEST: "the shortest note played", NEXT: "until its key is struck again"}.get(
+        until, "as the note struck with it on its tick"
+    )
+    return f"{at} ends where it begins: played {note.duration * 1e3:.0f} ms, {why}"
 
 
 def load_midi(path: str | Path, track: "int | str | None" = None, channel: int | None = None) -> Score:
     """Notes of a MIDI file, drums ignored. ``track`` picks an instrument by index or name
     (default: all non-drum instruments), ``channel`` a MIDI channel (0-15; 9 is allowed:
     asking for the drums by number is deliberate); not both. With every track, the notes
-    get the hand their track stands for (:func:`~pianohand.score.hands.track_hands`). The
-    sustain pedal (CC64) comes with the notes: the chosen tracks' or channel's."""
+    get the hand their track stands for (:func:`~pianohand.score.hands.track_hands`). A note
+    the file ends where it begins, or never ends, is played as the module doc says and listed
+    in :attr:`Score.repaired`.
+
+    The sustain pedal (CC64) is the piano's, wherever the file sends it: with every track,
+    every track's and channel's (the drum channel's excepted); with ``track``, that MIDI
+    track's (on any of its channels), or — when it has none — the pedal of the tracks with
+    no notes (a pedal track is the whole piece's; another track's is its own instrument's);
+    with ``channel``, that channel's (any track's), or — when it has none — the pedal of the
+    channels with no notes."""
     if track is not None and channel is not None:
         raise ConfigError("--track and --channel both choose the notes to play: give one of them")
     if channel is not None:
@@ -178,25 +256,34 @@ def load_midi(path: str | Path, track: "int | str | None" = None, channel: int |
     midi = read_midi(path)
     path = midi.path
     if channel is not None:
-        notes = _channel_notes(midi.mido, path, channel)
-        end = max((n.offset for n in notes), default=0.0)
-        pedal = _channel_pedal(midi.mido, path, channel, end)
+        keyed = [(n, (channel, on, n.pitch), off) for n, on, off in _channel_notes(midi.mido, path, channel)]
+        repairs = defaultdict(list)
+        for (_, c, on, p), entries in midi.repairs.items():
+            repairs[(c, on, p)] += entries
+        changes = _channel_pedal(midi.mido, path, {channel})
+        if not changes:
+            unnoted = set(range(16)) - set(midi.scan.noted_channels) - {DRUMS}
+            changes = _channel_pedal(midi.mido, path, unnoted)
     else:
-        chosen = _instruments(midi.pretty, path, track)
-        instruments = [i for i in chosen if i.notes]
+        chosen = [k for k in _instruments(midi, track) if midi.pretty.instruments[k].notes]
+        instruments = [midi.pretty.instruments[k] for k in chosen]
         hands = track_hands(
             [i.name for i in instruments], [float(np.mean([n.pitch for n in i.notes])) for i in instruments]
         )
-        notes = [
-            Note(float(n.start), float(n.end), int(n.pitch), int(n.velocity), hand=hand)
-            for inst, hand in zip(instruments, hands)
+        keys = [midi.scan.instruments[k] for k in chosen]  # (program, channel, track)
+        tick = midi.pretty.time_to_tick
+        keyed = [
+            (
+                Note(float(n.start), float(n.end), int(n.pitch), int(n.velocity), hand=hand),
+                (key[2], key[1], int(tick(n.start)), int(n.pitch)),
+                int(tick(n.end)),
+            )
+            for inst, hand, key in zip(instruments, hands, keys)
             for n in inst.notes
         ]
-        # The pedal of the tracks played: one piano's, whichever track carries it.
-        end = max((n.offset for n in notes), default=0.0)
-        changes = [(c.time, c.value) for i in chosen for c in i.control_changes if c.number == SUSTAIN_CC]
-        pedal = pedal_intervals(changes, end)
-    notes = [n for n in notes if n.offset > n.onset]
+        repairs = midi.repairs
+        changes = _track_pedal(midi, None if track is None else chosen)
+    notes = [n for n, _, _ in keyed]
     if not notes:
         where = " in that track" if track is not None else f" on channel {channel}" if channel is not None else ""
         raise ConfigError(f"{path} has no notes to play{where} (drum tracks are ignored; --channel 9 plays them)")
@@ -209,5 +296,6 @@ def load_midi(path: str | Path, track: "int | str | None" = None, channel: int |
         tempo_times=tuple(float(t) for t in times),
         tempi=tuple(float(t) for t in tempi),
         source=str(path),
-        pedal=pedal,
+        pedal=pedal_intervals(changes, max(n.offset for n in notes)),
+        repaired=tuple(_repaired(keyed, repairs)),
     )

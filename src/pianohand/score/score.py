@@ -1,8 +1,9 @@
 """Scores: the notes to play (read by :mod:`~pianohand.score.load` from MIDI or PressGoals).
 
 A :class:`Score` holds notes in seconds (onset, offset, pitch, velocity, optional finger),
-the tempo map, and the notes that were dropped on loading together with the reason —
-nothing is ever dropped silently.
+the tempo map, the notes that were dropped on loading together with the reason, and the
+notes played otherwise than the file gives them (a note that ends where it begins, a note
+never ended: :class:`Repair`) — nothing is ever dropped or changed silently.
 """
 
 from __future__ import annotations
@@ -28,6 +29,11 @@ SKIP_KINDS = (
 
 #: Notes whose onsets lie closer than this are one chord (s).
 CHORD_TOLERANCE = 0.03
+
+#: The shortest note played (s): a note the file ends where it begins sounds this long. It is
+#: the least the planner holds any note, so its press has reached the key
+#: (:data:`pianohand.plan.durations.MIN_HOLD`).
+SHORTEST_NOTE = 0.03
 
 
 @dataclass(frozen=True)
@@ -59,8 +65,20 @@ class Skip:
 
 
 @dataclass(frozen=True)
+class Repair:
+    """A note the file gives no length (``kind`` "zero length": its note-off on its note-on's
+    tick) or no end ("never ended"), and how it is played instead: ``note``, the file's note
+    with the length it is played with; ``reason``, for a person."""
+
+    note: Note
+    reason: str
+    kind: str
+
+
+@dataclass(frozen=True)
 class Score:
-    """Notes sorted by (onset, pitch), with the tempo map, the sustain pedal and what loading skipped."""
+    """Notes sorted by (onset, pitch), with the tempo map, the sustain pedal, what loading skipped
+    and the notes it repaired."""
 
     notes: tuple[Note, ...]
     name: str = "score"
@@ -71,6 +89,7 @@ class Score:
     refingered: tuple[Note, ...] = ()  # notes as given whose fingers cannot play them: fingered anew
     info: dict = field(default_factory=dict)
     pedal: Intervals = ()  # (down, up) s of the sustain pedal (:mod:`~pianohand.score.pedal`)
+    repaired: tuple[Repair, ...] = ()  # notes the file gives no length or no end, as they are played
 
     def __post_init__(self) -> None:
         notes = tuple(sorted(self.notes, key=lambda n: (n.onset, n.pitch)))
