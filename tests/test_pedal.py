@@ -134,7 +134,8 @@ def test_notes_under_the_pedal_are_evaluated_as_they_sound(pedalled):
     sounding = rec.sounding()
     assert all(b >= p[1] for (_, b, _, _), p in zip(sounding, rec.notes_played()))
     assert sum(b > p[1] + 0.1 for (_, b, _, _), p in zip(sounding, rec.notes_played())) >= 4
-    assert r.offset_error_ms["median"] < 20.0  # against the plan's notes sustained the same way
+    assert r.offset_error_plan_ms["median"] < 20.0  # against the plan's notes sustained the same way
+    assert r.offset_error_ms["median"] < 20.0  # and the written ones: released early, they sound on to the pedal
     assert r.note_f1_50ms.f1 == 1.0
 
 

@@ -47,6 +47,7 @@ from pianohand.press.format import save
 from pianohand.press.model import PressModel
 from pianohand.press.train import TrainSettings, check_alike, merged, train
 from pianohand.probe import calibrate_probe, check_keys, localize_hidden_keyboard, summarize
+from pianohand.progress import Stages
 from pianohand.rows import RESULTS, TABLE
 from pianohand.scene import build_scene
 from pianohand.summary import summary
@@ -373,13 +374,8 @@ def play(
             port=port,
             view=view,
         )
-        with _progress() as bar:
-
-            def frames(total: int):
-                task = bar.add_task("rendering", total=total)
-                return lambda: bar.advance(task)
-
-            perf = run_play(song, out, options, progress=frames)
+        with _progress() as bar:  # a bar for each stage, on a terminal (pianohand.progress)
+            perf = run_play(song, out, options, progress=Stages(bar))
     except PianohandError as exc:
         _fail(exc)
     except KeyboardInterrupt:
@@ -397,11 +393,22 @@ def play(
     rows = [
         ("note F1 vs the score (onsets ±50 ms)", f"{r.note_f1_50ms.f1:.3f}"),
         ("note F1 vs the score (±10 ms)", f"{r.note_f1_10ms.f1:.3f}"),
+        ("note F1 vs the score, onsets and offsets (mir_eval)", f"{r.note_f1_offsets.f1:.3f}"),
+        ("note F1 at the written times (unwarped)", f"{r.note_f1_unwarped.f1:.3f}"),
+        ("key-press F1 at the written times (RoboPianist's)", f"{r.key_press_f1.f1:.3f}"),
         ("note F1 vs the plan (±50 ms)", f"{r.note_f1_plan_50ms.f1:.3f}"),
-        ("frame F1 (RoboPianist's)", f"{r.frame_f1.f1:.3f}"),
+        ("frame F1 vs the score / the plan (100 Hz)", f"{r.frame_f1.f1:.3f} / {r.frame_f1_plan.f1:.3f}"),
         (
             "onset error median / p95 / max",
             f"{r.onset_error_ms['median']:.1f} / {r.onset_error_ms['p95']:.1f} / {r.onset_error_ms['max']:.1f} ms",
+        ),
+        (
+            "offset error vs the score / the plan (median)",
+            f"{r.offset_error_ms['median']:.1f} / {r.offset_error_plan_ms['median']:.1f} ms",
+        ),
+        (
+            "held / written duration: median, notes under 0.8",
+            f"{r.durations['median_ratio']:.2f}, {100 * r.durations['under_0.8']:.0f} %",
         ),
         ("velocity error (MAE)", f"{r.velocity_mae:.2f}"),
         ("tempo factor (played / written length)", f"{r.tempo_factor:.3f}"),

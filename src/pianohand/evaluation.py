@@ -1,8 +1,9 @@
 """How well a performance played its score: note and frame F1, onset, offset and velocity errors.
 
-Notes are matched with ``mir_eval.transcription`` (onsets within a tolerance, same
-pitch, offsets ignored) against the plan's notes: the score at the times the plan plays
-it. The headline note F1 is against the score as written: every note of the input on the
+Notes are matched as ``mir_eval.transcription`` matches them (onsets within a tolerance,
+same pitch, offsets ignored; :mod:`pianohand.matching`, comparing only notes near one
+another) against the plan's notes: the score at the times the plan plays it. The headline
+note F1 is against the score as written: every note of the input on the
 keyboard counts, so a note the plan skipped is a miss (a note written twice at once, a
 "duplicate", counts once; notes off the simulated keyboard are not the hand's). The F1
 against the plan alone, and RoboPianist's frame-level key F1, are reported beside it.
@@ -15,14 +16,14 @@ for offsets and the frame F1. The pedal's own changes are matched to the plan's
 
 from __future__ import annotations
 
-import warnings
 from bisect import bisect_left
 from collections import Counter
 from dataclasses import asdict, dataclass, field
 
-import mir_eval
 import numpy as np
 
+from pianohand.matching import match_notes, precision_recall_f1
+from pianohand.measures import NoteScores, key_press_scores, onset_offset_scores, shifted
 from pianohand.plan import Plan
 from pianohand.score.pedal import Intervals, sustained
 from pianohand.sim import Recording
@@ -30,13 +31,6 @@ from pianohand.sim import Recording
 VELOCITY_BINS = ((1, 20), (21, 40), (41, 60), (61, 80), (81, 100), (101, 127))
 FRAME_RATE = 100.0  # Hz, for the frame-level F1
 UNCOUNTED = ("duplicate", "outside the keyboard")  # skipped notes that are not the score's notes for the hand
-
-
-@dataclass(frozen=True)
-class NoteScores:
-    precision: float
-    recall: float
-    f1: float
 
 
 @dataclass
@@ -49,9 +43,24 @@ class Report:
     note_f1_50ms: NoteScores  # against the score as written (a skipped note is a miss)
     note_f1_plan_50ms: NoteScores  # against the plan's notes only
     note_f1_10ms: NoteScores  # against the score as written
-    frame_f1: NoteScores  # against the plan's notes
+    #: The transcription field's note F1 with offsets (mir_eval: onset 50 ms, offset within
+    #: 20 % or 50 ms) against the score as written, its notes held to their written offsets.
+    note_f1_offsets: NoteScores
+    #: Onset F1 (50 ms) at the written times, after one constant lead-in: what a listener
+    #: holding the score hears (a slowed passage misses).
+    note_f1_unwarped: NoteScores
+    #: RoboPianist's key-press F1 (:func:`~pianohand.measures.key_press_scores`) at the
+    #: written timing, after the lead-in.
+    key_press_f1: NoteScores
+    frame_f1: NoteScores  # 100 Hz (frame, key) F1 against the written notes, in the plan's time
+    frame_f1_plan: NoteScores  # the same against the plan's notes (as shortened)
     onset_error_ms: dict  # median, p95, max of |played - planned| over matched notes
-    offset_error_ms: dict
+    offset_error_ms: dict  # |played - written| offsets (the sound's end under the pedal), plan time
+    offset_error_plan_ms: dict  # |played - planned| offsets
+    #: Played key-down time over the written duration (in plan time) of the matched notes:
+    #: median, and the shares under 0.8 and 0.5.
+    durations: dict
+    lead_in_s: float  # the plan's constant shift from the written times (Plan.lead_in)
     velocity_mae: float
     velocity_mae_by_bin: dict
     written_tempo: float
@@ -97,18 +106,14 @@ def _intervals(notes) -> tuple[np.ndarray, np.ndarray]:
 
 
 def note_scores(reference, estimate, onset_tolerance: float) -> NoteScores:
-    """mir_eval's onset-only note precision, recall and F1 (offsets ignored)."""
+    """mir_eval's onset-only note precision, recall and F1 (:func:`~pianohand.matching.precision_recall_f1`)."""
     ref_i, ref_p = _intervals(reference)
     est_i, est_p = _intervals(estimate)
     if not len(ref_i) and not len(est_i):
         return NoteScores(1.0, 1.0, 1.0)
     if not len(ref_i) or not len(est_i):
         return NoteScores(0.0, 0.0, 0.0)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        p, r, f, _ = mir_eval.transcription.precision_recall_f1_overlap(
-            ref_i, ref_p, est_i, est_p, onset_tolerance=onset_tolerance, offset_ratio=None
-        )
+    p, r, f = precision_recall_f1(ref_i, ref_p, est_i, est_p, onset_tolerance)
     return NoteScores(float(p), float(r), float(f))
 
 
@@ -178,12 +183,7 @@ def matched(reference, played, onset_tolerance: float = 0.05) -> list[tuple[int,
     est_i, est_p = _intervals(played)
     if not (len(ref_i) and len(est_i)):
         return []
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        pairs = mir_eval.transcription.match_notes(
-            ref_i, ref_p, est_i, est_p, onset_tolerance=onset_tolerance, offset_ratio=None
-        )
-    return [(int(ri), int(ei)) for ri, ei in sorted(pairs)]
+    return [(int(ri), int(ei)) for ri, ei in match_notes(ref_i, ref_p, est_i, est_p, onset_tolerance)]
 
 
 def _changes(pedal: Intervals) -> list[tuple[float, bool]]:
@@ -212,37 +212,38 @@ def pedal_scores(planned: Intervals, played: Intervals, tolerance: float = 0.05)
 
 
 def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) -> Report:
-    """Compare what the keyboard emitted with what the plan expected (notes as they sound
-    under the pedal: see the module doc)."""
+    """Compare what the keyboard emitted with what the score asks (notes as they sound under
+    the pedal: see the module doc): headline figures against the notes as written, the
+    plan's own beside them."""
     reference = sustained(plan.expected(), plan.pedal)
+    written = sustained(plan.written(), plan.pedal)
     played = recording.sounding()
     matches = [
         (ri, ei, played[ei][0] - reference[ri][0], played[ei][3] - reference[ri][3])
         for ri, ei in matched(reference, played, onset_tolerance)
     ]
-    onset_err = [m[2] for m in matches]
-    offset_err = [played[ei][1] - reference[ri][1] for ri, ei, _, _ in matches]
     vel_err = [abs(m[3]) for m in matches]
-    by_bin = {}
-    for lo, hi in VELOCITY_BINS:
-        sel = [abs(m[3]) for m in matches if lo <= reference[m[0]][3] <= hi]
-        if sel:
-            by_bin[f"{lo}-{hi}"] = {"mae": float(np.mean(sel)), "n": len(sel)}
     kinds = Counter(s.kind for s in plan.skipped)
-    written = len(reference) + sum(v for k, v in kinds.items() if k not in UNCOUNTED)
+    count = len(reference) + sum(v for k, v in kinds.items() if k not in UNCOUNTED)
     at_tolerance = note_scores(reference, played, onset_tolerance)
+    offsets = onset_offset_scores(written, played, onset_tolerance)
     return Report(
         notes_planned=len(reference),
         notes_played=len(played),
-        notes_written=written,
-        note_f1_50ms=written_scores(at_tolerance, len(reference), len(played), written),
+        notes_written=count,
+        note_f1_50ms=written_scores(at_tolerance, len(reference), len(played), count),
         note_f1_plan_50ms=at_tolerance,
-        note_f1_10ms=written_scores(note_scores(reference, played, 0.01), len(reference), len(played), written),
-        frame_f1=frame_scores(reference, played),
-        onset_error_ms=_stats_ms(onset_err),
-        offset_error_ms=_stats_ms(offset_err),
+        note_f1_10ms=written_scores(note_scores(reference, played, 0.01), len(reference), len(played), count),
+        note_f1_offsets=written_scores(offsets, len(reference), len(played), count),
+        **_at_written_timing(plan, recording, onset_tolerance),
+        frame_f1=frame_scores(written, played),
+        frame_f1_plan=frame_scores(reference, played),
+        onset_error_ms=_stats_ms([m[2] for m in matches]),
+        offset_error_ms=_stats_ms([played[ei][1] - written[ri][1] for ri, ei, _, _ in matches]),
+        offset_error_plan_ms=_stats_ms([played[ei][1] - reference[ri][1] for ri, ei, _, _ in matches]),
+        durations=_durations(plan.written(), recording.notes_played(), matches),
         velocity_mae=float(np.mean(vel_err)) if vel_err else float("nan"),
-        velocity_mae_by_bin=by_bin,
+        velocity_mae_by_bin=_by_bin(reference, matches),
         written_tempo=plan.written_tempo,
         played_tempo=plan.played_tempo,
         tempo_factor=plan.tempo_factor,
@@ -258,6 +259,47 @@ def evaluate(plan: Plan, recording: Recording, onset_tolerance: float = 0.05) ->
         hands_touched=list(recording.info.get("hands_touched", [])),
         pedal=pedal_scores(plan.pedal, recording.pedal()) if plan.pedal or recording.controls else {},
     )
+
+
+def _at_written_timing(plan: Plan, recording: Recording, onset_tolerance: float) -> dict:
+    """The figures at the score's own times: the written notes (skipped ones too) against
+    the keys played, moved back by the plan's lead-in."""
+    notes = [p.note for p in plan.notes] + [k.note for k in plan.skipped if k.kind not in UNCOUNTED]
+    score = [(n.onset, n.offset, n.pitch, n.velocity) for n in notes]
+    lead, keys = plan.lead_in(), recording.notes_played()
+    score_then = shifted(score, -lead)  # in the plan's time; both moved on together if any comes before 0 s
+    early = min((n[0] for n in score_then + keys), default=0.0)
+    return {
+        "note_f1_unwarped": note_scores(
+            shifted(score_then, min(early, 0.0)), shifted(keys, min(early, 0.0)), onset_tolerance
+        ),
+        "key_press_f1": key_press_scores(score, shifted(keys, lead)),
+        "lead_in_s": lead,
+    }
+
+
+def _durations(written, keys, matches) -> dict:
+    """Played key-down time over written duration of the matched notes (see Report.durations)."""
+    ratios = np.array(
+        [(keys[ei][1] - keys[ei][0]) / max(written[ri][1] - written[ri][0], 1e-9) for ri, ei, _, _ in matches]
+    )
+    if not ratios.size:
+        return {"median_ratio": float("nan"), "under_0.8": float("nan"), "under_0.5": float("nan"), "n": 0}
+    return {
+        "median_ratio": float(np.median(ratios)),
+        "under_0.8": float(np.mean(ratios < 0.8)),
+        "under_0.5": float(np.mean(ratios < 0.5)),
+        "n": int(ratios.size),
+    }
+
+
+def _by_bin(reference, matches) -> dict:
+    out = {}
+    for lo, hi in VELOCITY_BINS:
+        sel = [abs(m[3]) for m in matches if lo <= reference[m[0]][3] <= hi]
+        if sel:
+            out[f"{lo}-{hi}"] = {"mae": float(np.mean(sel)), "n": len(sel)}
+    return out
 
 
 def _by_hand(plan: Plan, matches: list) -> dict:

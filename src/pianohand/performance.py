@@ -33,6 +33,7 @@ from pianohand.outputs import Outputs
 from pianohand.plan import Plan, Planner
 from pianohand.plan.two_hands import TwoHandPlanner
 from pianohand.practice import Practice, practise
+from pianohand.progress import advance
 from pianohand.render import render_audio, render_video
 from pianohand.scene import Scene, build_scene
 from pianohand.score.hands import hands_needed
@@ -90,7 +91,8 @@ def play(
     """Play ``song`` (default: the bundled Alle meine Entchen) and write ``played.mid``
     and ``report.json`` (and the piano roll, audio and video, if asked) into ``out``.
     The outputs appear together when the run ends, or not at all (:class:`Outputs`);
-    existing ones are refused unless ``options.force``."""
+    existing ones are refused unless ``options.force``. ``progress`` is told of each stage
+    as it goes: preparing, planning, simulating, rendering (:mod:`pianohand.progress`)."""
     check_options(options)
     if options.view:
         _need_display()
@@ -112,9 +114,11 @@ def play(
 
 def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tuple[Performance, Scene]:
     """Load, plan, simulate, evaluate; write every output to its staging path."""
+    prepared = advance(progress, "preparing", 3)  # the score read, the scene built, the planner made
     score = load_score(
         song, track=options.track, channel=options.channel, transpose=options.transpose, fingering=options.fingering
     )
+    prepared()
     if options.fit:
         score = fit_to_range(score, LOWEST, HIGHEST, fit=True)
     side = hands_needed(score) if options.hands == "auto" else options.hands
@@ -122,17 +126,20 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tu
         raise ConfigError(f"unknown --hands {options.hands!r}: choose auto, {', '.join(SIDES)}")
     keyboard = keyboard_for(score, sides=_sides(side)) if options.keyboard == "auto" else options.keyboard
     scene = build_scene(keyboard=keyboard, hand=options.hand, side=side)
+    prepared()
     model = load_model(options)
     if side == "both":
         planner = TwoHandPlanner(scene, model, rehearse=options.rehearse)
     else:  # one hand plays what it can of every note
         planner = Planner(scene, model, rehearse=options.rehearse)
+    prepared()
     frames = options.video_fps if options.video else (60.0 if options.view else None)
     practice = practise(
         planner,
         score,
         runs=options.practice,
         frame_rate=frames,  # None with --port: play() refuses it beside --video and --view
+        progress=progress,
         tempo=options.tempo,
         strict=options.strict,
         uniform=options.uniform,
@@ -155,7 +162,7 @@ def _perform(song: Path, options: PlayOptions, progress, outputs: Outputs) -> tu
             recording.info["qpos"],
             recording.info["frame_rate"],
             outputs.path("video"),
-            progress=progress(len(recording.info["qpos"])) if progress else None,
+            progress=progress("rendering", len(recording.info["qpos"])) if progress else None,
             sounding=[(a, b, p, k in written) for k, (a, b, p, _) in enumerate(recording.notes_played())],
         )
     return perf, scene

@@ -16,15 +16,18 @@ plan again plays exactly the same.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
 
 from pianohand.errors import ConfigError
 from pianohand.evaluation import matched
+from pianohand.plan.controls import Controls
 from pianohand.plan.corrections import NONE, Corrections, key_of
 from pianohand.plan.planner import Planner
 from pianohand.plan.types import Plan
+from pianohand.progress import Progress, labelled
 from pianohand.recording import Recording
 from pianohand.score.score import Score
 from pianohand.sim import simulate
@@ -80,27 +83,62 @@ class Practice:
 
 
 def practise(
-    planner: Planner, score: Score, runs: int = RUNS, frame_rate: float | None = None, **plan_options
+    planner: Planner,
+    score: Score,
+    runs: int = RUNS,
+    frame_rate: float | None = None,
+    progress: Progress | None = None,
+    **plan_options,
 ) -> Practice:
     """Plan ``score`` and simulate it up to ``runs`` times, each run with the corrections
     the runs before it measured; the best run (see the module doc). ``plan_options`` go to
-    :meth:`Planner.plan`; ``frame_rate`` records the chosen run's frames for video."""
+    :meth:`Planner.plan`; ``frame_rate`` records the chosen run's frames for video;
+    ``progress`` is told of each run's planning and simulating (:mod:`pianohand.progress`).
+
+    The recordings keep no key angles (:func:`~pianohand.sim.simulate`: the runs are judged
+    by their notes), and one plan at a time is kept: the best run's is dropped when the
+    next is planned and, if a later run is not better, planned again with its corrections
+    (the planner plans the same for the same corrections), so a practice takes the memory
+    of one run, whatever its number of runs."""
     if not 1 <= runs <= MAX_RUNS:
         raise ConfigError(f"a practice has 1 to {MAX_RUNS} runs, not {runs}: pass --practice from 1 to {MAX_RUNS}")
-    corrections, made, best = NONE, [], None
+    corrections, made, best, plan = NONE, [], None, None
     for k in range(runs):
-        plan = planner.plan(score, corrections=corrections, **plan_options)
-        recording = simulate(plan, planner.scene)
-        run, corrections, close = _assess(plan, recording, corrections)
+        told = labelled(progress, f"run {k + 1} of {runs}") if runs > 1 else progress
+        plan = None  # the run before's plan goes before this one is made
+        plan = planner.plan(score, corrections=corrections, progress=told, **plan_options)
+        recording = simulate(plan, planner.scene, angles=False, progress=told)
+        run, after, close = _assess(plan, recording, corrections)
         made.append(run)
         if best is None or run.rank < made[best[0]].rank:
-            best = (k, plan, recording)
+            best = (k, corrections, recording, _digest(plan) if k + 1 < runs else None)
+        corrections = after
         if close:
             break
-    k, plan, recording = best
+    k, corrections, recording, digest = best
+    if k != len(made) - 1:  # the best run's plan again
+        plan = None
+        told = labelled(progress, f"run {k + 1}, the best, again") if runs > 1 else progress
+        plan = planner.plan(score, corrections=corrections, progress=told, **plan_options)
+        if _digest(plan) != digest:  # not what that run played (a planner that learnt since): replay it
+            recording = simulate(plan, planner.scene, angles=False, progress=told)
     if frame_rate is not None:
-        recording = simulate(plan, planner.scene, frame_rate=frame_rate)
+        recording = simulate(plan, planner.scene, frame_rate=frame_rate, angles=False, progress=progress)
     return Practice(plan, recording, k, tuple(made))
+
+
+def _digest(plan: Plan) -> bytes:
+    """A fingerprint of what ``plan`` plays: its sample times, joint and actuator references
+    (read in place, not copied), notes."""
+    h = hashlib.blake2b(digest_size=16)
+    h.update(np.ascontiguousarray(plan.times))
+    h.update(np.ascontiguousarray(plan.q))
+    if not isinstance(plan.ctrl, Controls):
+        h.update(np.ascontiguousarray(plan.ctrl))
+    elif plan.ctrl.pedal is not None:  # the rest of them follows from q
+        h.update(np.ascontiguousarray(plan.ctrl.pedal[2]))
+    h.update(repr([(n.onset, n.offset, n.note.pitch, n.note.velocity) for n in plan.notes]).encode())
+    return h.digest()
 
 
 def _assess(plan: Plan, recording: Recording, before: Corrections) -> tuple[Run, Corrections, bool]:

@@ -41,9 +41,14 @@ class Result:
     notes: int = 0  # written
     f1: float = float("nan")  # note F1 at 50 ms against the score as written
     f1_plan: float = float("nan")
+    f1_offsets: float = float("nan")  # onsets and offsets (mir_eval), against the score as written
+    f1_unwarped: float = float("nan")  # onsets at the written times, after the lead-in
+    key_press_f1: float = float("nan")  # RoboPianist's, at the written times
     tempo_factor: float = float("nan")
     onset_median_ms: float = float("nan")
     onset_p95_ms: float = float("nan")
+    offset_median_ms: float = float("nan")  # against the written offsets
+    held_ratio: float = float("nan")  # median held / written duration
     velocity_mae: float = float("nan")
     notes_per_second: float = float("nan")  # written notes over the written length
     planning_s: float = float("nan")  # every run of practice

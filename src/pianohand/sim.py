@@ -25,11 +25,14 @@ from pianohand.errors import ConfigError, SimulationError
 from pianohand.hand.rail import HANDS_CONTACT
 from pianohand.keyboard.pedal import ControlEvent, PedalSensor
 from pianohand.keyboard.sensing import KeySensor, NoteEvent
+from pianohand.progress import Progress, advance
 from pianohand.recording import KeyAngles, Recording
 from pianohand.scene import Scene
 
 DEFAULT_CONTROL_RATE = 500.0  # Hz
 _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
+_BLOCK = 8192  # reference rows checked at once
+_NOT_FINITE = "reference contains NaN or infinite values"
 _BAD_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -102,11 +105,7 @@ class Simulator:
             return None
         pos = ctrl[:, self._vel_pairs[:, 1]]
         vel = np.gradient(pos, times, axis=0)
-        # Exactly zero where a position holds on both sides (a sparse reference's still stretches).
-        still = np.ones(pos.shape, bool)
-        still[1:] &= pos[1:] == pos[:-1]
-        still[:-1] &= pos[:-1] == pos[1:]
-        vel[still] = 0.0
+        vel[_still(pos)] = 0.0
         return vel
 
     def step_controls(
@@ -142,21 +141,28 @@ class Simulator:
 
     # ------------------------------------------------------------- driving
     def track(
-        self, times: np.ndarray, ctrl: np.ndarray, duration: float | None = None, frame_rate: float | None = None
+        self,
+        times: np.ndarray,
+        ctrl,
+        duration: float | None = None,
+        frame_rate: float | None = None,
+        angles: bool = True,
+        progress: Progress | None = None,
     ) -> Recording:
-        """Follow ``ctrl`` (T, nu), sampled at ``times`` (T,) relative to now, for ``duration``
-        seconds (default: to the last sample plus nothing). Controls hold their last value.
-        With ``frame_rate``, the recording's ``info['qpos']`` holds the joint positions at
-        that rate (for video)."""
+        """Follow ``ctrl`` (T, nu): an array, or any reference with ``shape`` and
+        ``rows(lo, hi)`` (a plan's :class:`~pianohand.plan.controls.Controls`), read a chunk
+        at a time), sampled at ``times`` (T,) relative to now, for ``duration`` seconds
+        (default: to the last sample plus nothing). Controls hold their last value. With
+        ``frame_rate``, the recording's ``info['qpos']`` holds the joint positions at that
+        rate (for video); without ``angles`` it keeps no key angles (a performance needs only
+        its events); ``progress`` is advanced at each chunk ("simulating")."""
         times = np.asarray(times, dtype=float)
-        ctrl = np.asarray(ctrl, dtype=float)
+        rows, shape = _rows(ctrl)
         m, d = self.model, self.data
-        if ctrl.ndim != 2 or ctrl.shape[1] != m.nu or ctrl.shape[0] != times.size or times.size == 0:
-            raise ConfigError(
-                f"reference must be (T, {m.nu}) controls with T times, got {ctrl.shape} and {times.shape}"
-            )
-        if not np.all(np.isfinite(ctrl)) or not np.all(np.isfinite(times)):
-            raise ConfigError("reference contains NaN or infinite values")
+        if len(shape) != 2 or shape[1] != m.nu or shape[0] != times.size or times.size == 0:
+            raise ConfigError(f"reference must be (T, {m.nu}) controls with T times, got {shape} and {times.shape}")
+        if not _finite(ctrl, rows, times.size) or not np.all(np.isfinite(times)):
+            raise ConfigError(_NOT_FINITE)
         if times.size > 1 and np.any(np.diff(times) <= 0):
             raise ConfigError("reference times must be strictly increasing")
         start = float(d.time)
@@ -174,11 +180,12 @@ class Simulator:
         frame_every = max(1, int(round(1.0 / (frame_rate * self.scene.timestep)))) if frame_rate else 0
         state0 = np.empty((1, self._nstate))
         adr = self.scene.key_qpos_adr + self._qpos0
-        velocities = self.feed_forward(abs_times, ctrl)  # once: per chunk it would cost the whole reference
+        spacing = uniform_spacing(abs_times)
+        tick = advance(progress, "simulating", -(-nsteps // self.chunk_steps))
         done = 0
         while done < nsteps:
             n = min(self.chunk_steps, nsteps - done)
-            controls = self.step_controls(abs_times, ctrl, float(d.time), n, velocities)
+            controls = self.chunk_controls(abs_times, rows, float(d.time), n, spacing)
             mujoco.mj_getState(m, d, state0[0], _STATE)
             states, sensed = rollout.rollout(m, d, state0, controls[None], nstep=n)
             states = states[0]
@@ -195,17 +202,18 @@ class Simulator:
             mujoco.mj_setState(m, d, states[-1], _STATE)
             d.ctrl[:] = controls[-1]
             self._check(float(t[-1]), d.qpos)
-            angles = states[:, adr]
-            events += self.sensor.feed(t, angles)
+            key_angles = states[:, adr]
+            events += self.sensor.feed(t, key_angles)
             changes += self.pedal.feed(t, states[:, pedal])
             if self._contact is not None:
                 touches += self._touches(t, sensed[0, :, self._contact] > 0)
-            # Copies: a view would keep the chunk's whole physics state alive (memory grows with it).
-            kept.add(t[::sample_every], angles[::sample_every])
+            if angles:  # copies: a view would keep the chunk's whole physics state alive (memory grows with it)
+                kept.add(t[::sample_every], key_angles[::sample_every])
             if frame_every:
                 steps = done + 1 + np.arange(n)
                 frames.append(states[steps % frame_every == 0, self._qpos0 : self._qpos0 + m.nq])
             done += n
+            tick()
         mujoco.mj_forward(m, d)
         rec = self._recording(events, *kept.arrays(), start, changes)
         if self._contact is not None:
@@ -214,6 +222,28 @@ class Simulator:
             rec.info["qpos"] = np.vstack(frames) if frames else np.zeros((0, m.nq))
             rec.info["frame_rate"] = 1.0 / (frame_every * self.scene.timestep)
         return rec
+
+    def chunk_controls(
+        self, times: np.ndarray, rows: Callable[[int, int], np.ndarray], t0: float, nstep: int, spacing: float | None
+    ) -> np.ndarray:
+        """:meth:`step_controls` of a reference (``rows(lo, hi)`` of it, at ``times``) for
+        ``nstep`` physics steps from ``t0``, with its :meth:`feed_forward`, made from the rows
+        those steps fall between and their neighbours alone (``spacing``:
+        :func:`uniform_spacing` of ``times``): the numbers the whole reference gives, in
+        memory of the chunk's size (:meth:`track` reads its reference so)."""
+        if times.size == 1:
+            return self.step_controls(times, rows(0, 1), t0, nstep)
+        ts = t0 + self.scene.timestep * np.arange(nstep)  # as step_controls has them
+        first, last = np.clip(np.searchsorted(times, ts[[0, -1]], side="right") - 1, 0, times.size - 2)
+        lo, hi = int(first), int(last) + 2
+        velocities = None
+        if self._vel_pairs.size:
+            a, b = max(lo - 1, 0), min(hi + 1, times.size)  # and a neighbour either side, for the gradient
+            pos = rows(a, b)[:, self._vel_pairs[:, 1]]
+            vel = _gradient(pos, times[a:b], spacing)
+            vel[_still(pos)] = 0.0
+            velocities = vel[lo - a : hi - a]
+        return self.step_controls(times[lo:hi], rows(lo, hi), t0, nstep, velocities)
 
     def run(self, controller: Controller, duration: float) -> Recording:
         """Call ``controller(time, data)`` at the control rate for ``duration`` seconds; it
@@ -262,6 +292,70 @@ class Simulator:
         return self.pedal.finish(float(self.data.time))
 
 
+def _rows(ctrl) -> tuple[Callable[[int, int], np.ndarray], tuple[int, ...]]:
+    """``rows(lo, hi)`` of a reference and its shape: an array's slices, or a reference's own
+    rows, each block checked finite as it is made (see :func:`_finite`)."""
+    if hasattr(ctrl, "rows"):
+
+        def rows(lo: int, hi: int) -> np.ndarray:
+            out = ctrl.rows(lo, hi)
+            if not np.isfinite(out).all():
+                raise ConfigError(_NOT_FINITE)
+            return out
+
+        return rows, tuple(ctrl.shape)
+    arr = np.asarray(ctrl, dtype=float)
+    return (lambda lo, hi: arr[lo:hi]), arr.shape
+
+
+def _finite(ctrl, rows: Callable[[int, int], np.ndarray], n: int) -> bool:
+    """Whether an array reference is finite, a block at a time; a reference made as it is read
+    is checked as it is read instead (making it all first would cost what simulating reads,
+    and a live performance reads it again at every chunk)."""
+    if hasattr(ctrl, "rows"):
+        return True
+    return all(np.isfinite(rows(lo, min(lo + _BLOCK, n))).all() for lo in range(0, n, _BLOCK))
+
+
+def uniform_spacing(times: np.ndarray) -> float | None:
+    """The sample spacing np.gradient takes for ``times`` where it is uniform (None: it is not)."""
+    if times.size < 2:
+        return None
+    dx = np.diff(times)
+    return float(dx[0]) if (dx == dx[0]).all() else None
+
+
+def _gradient(f: np.ndarray, x: np.ndarray, spacing: float | None) -> np.ndarray:
+    """``np.gradient(f, x, axis=0)`` of rows ``f`` (at ``x``, two or more) of a reference,
+    with np.gradient's arithmetic for the whole reference (``spacing``: :func:`uniform_spacing` of
+    the whole): the same numbers at every row but the first and last of ``f`` — there too
+    where they are the whole's first and last."""
+    out = np.empty_like(f)
+    if spacing is not None:
+        out[1:-1] = (f[2:] - f[:-2]) / (2.0 * spacing)
+        out[0] = (f[1] - f[0]) / spacing
+        out[-1] = (f[-1] - f[-2]) / spacing
+        return out
+    dx = np.diff(x)
+    dx1, dx2 = dx[:-1], dx[1:]
+    a = (-(dx2) / (dx1 * (dx1 + dx2)))[:, None]
+    b = ((dx2 - dx1) / (dx1 * dx2))[:, None]
+    c = (dx1 / (dx2 * (dx1 + dx2)))[:, None]
+    out[1:-1] = a * f[:-2] + b * f[1:-1] + c * f[2:]
+    out[0] = (f[1] - f[0]) / dx[0]
+    out[-1] = (f[-1] - f[-2]) / dx[-1]
+    return out
+
+
+def _still(pos: np.ndarray) -> np.ndarray:
+    """Where a position holds on both sides (a sparse reference's still stretches): its
+    velocity is exactly zero there."""
+    still = np.ones(pos.shape, bool)
+    still[1:] &= pos[1:] == pos[:-1]
+    still[:-1] &= pos[:-1] == pos[1:]
+    return still
+
+
 def initial_data(plan, scene: Scene) -> mujoco.MjData:
     """Scene data at a plan's first pose, at rest, servos holding it (a hand the plan does
     not move :meth:`~pianohand.scene.Scene.parked`)."""
@@ -276,14 +370,19 @@ def initial_data(plan, scene: Scene) -> mujoco.MjData:
     return data
 
 
-def simulate(plan, scene: Scene, frame_rate: float | None = None) -> Recording:
+def simulate(
+    plan, scene: Scene, frame_rate: float | None = None, angles: bool = True, progress: Progress | None = None
+) -> Recording:
     """Execute a :class:`~pianohand.plan.Plan` in ``scene`` from its first pose at rest;
     the recording holds every event the keyboard emitted, notes still sounding at the end
     closed there. ``info['wall']`` is the wall time it took; with ``frame_rate``,
-    ``info['qpos']`` the joint positions at that rate (for video)."""
+    ``info['qpos']`` the joint positions at that rate (for video); ``angles`` and
+    ``progress`` as :meth:`Simulator.track` has them."""
     sim = Simulator(scene, initial_data(plan, scene))
     t0 = time.perf_counter()
-    rec = sim.track(plan.times, plan.ctrl, duration=float(plan.times[-1]), frame_rate=frame_rate)
+    rec = sim.track(
+        plan.times, plan.ctrl, duration=float(plan.times[-1]), frame_rate=frame_rate, angles=angles, progress=progress
+    )
     rec.events += sim.finish()
     rec.controls += sim.finish_pedal()
     rec.info["wall"] = time.perf_counter() - t0

@@ -23,8 +23,13 @@ PLOTS = ("f1.png", "f1_density.png", "tempo.png")
 
 FIGURES = (
     ("f1", "note F1 (50 ms)"),
+    ("f1_offsets", "note F1, onsets and offsets"),
+    ("f1_unwarped", "note F1 at the written times (unwarped)"),
+    ("key_press_f1", "key-press F1 at the written times (RoboPianist's)"),
     ("tempo_factor", "tempo factor"),
     ("onset_median_ms", "onset error median (ms)"),
+    ("offset_median_ms", "offset error median vs the score (ms)"),
+    ("held_ratio", "held / written duration (median)"),
     ("velocity_mae", "velocity MAE"),
 )
 
@@ -67,13 +72,15 @@ def write_summary(rows: list[Result], out: str | Path, wall: float) -> Path:
     lines += [f"| {k} | {v} |" for k, v in summary(rows)]
     lines += [
         "",
-        "| piece | notes | F1 | tempo factor | onset median ms | velocity MAE | status |",
-        "|---|---|---|---|---|---|---|",
+        "| piece | notes | F1 | F1 on+off | F1 unwarped | key-press F1 | tempo factor | onset median ms | "
+        "offset median ms | held / written | velocity MAE | status |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
-            f"| {_cell(r.piece)} | {r.notes} | {r.f1:.3f} | {r.tempo_factor:.2f} | {r.onset_median_ms:.1f} | "
-            f"{r.velocity_mae:.2f} | {r.status}{': ' + _cell(r.error) if r.error else ''} |"
+            f"| {_cell(r.piece)} | {r.notes} | {r.f1:.3f} | {r.f1_offsets:.3f} | {r.f1_unwarped:.3f} | "
+            f"{r.key_press_f1:.3f} | {r.tempo_factor:.2f} | {r.onset_median_ms:.1f} | {r.offset_median_ms:.1f} | "
+            f"{r.held_ratio:.2f} | {r.velocity_mae:.2f} | {r.status}{': ' + _cell(r.error) if r.error else ''} |"
         )
     if ok:
         _plots(ok, out)

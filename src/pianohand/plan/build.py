@@ -15,6 +15,7 @@ from pianohand.plan.schedule import recovery, release_delays
 from pianohand.plan.tempo import fastest_factor, requirements
 from pianohand.plan.types import Build, Chord
 from pianohand.press.model import PressModel
+from pianohand.progress import Advance, Progress, advance, nothing
 from pianohand.score.score import Score
 
 
@@ -44,18 +45,23 @@ class Builder:
         rehearse: bool,
         corrections: Corrections = NONE,
         loud: frozenset = frozenset(),
+        progress: Progress | None = None,
     ) -> Build:
         """Every chord of the fingered ``score`` in its own pose, or — ``by_position`` — one
         pose per hand position; ``given``: the notes whose finger the score gives; each
         press with its note's practice ``corrections``; the ``loud`` notes (onset, pitch)
-        stroked with the arm where a stroke plays cleanly."""
+        stroked with the arm where a stroke plays cleanly. ``progress``: a stage
+        "planning" of two steps a chord (placed, then moved into)."""
         chords = chords_of(score)
         runs = hand_positions(chords) if by_position else single_positions(chords)
-        placed = self.placer.place(chords, runs, given, rehearse, score.skipped, corrections, loud)
+        tick = advance(progress, "planning", 2 * len(chords))
+        placed = self.placer.place(chords, runs, given, rehearse, score.skipped, corrections, loud, tick)
         if not placed.chords:
             skipped = placed.skipped
             raise ConfigError(f"{score.name}: no note can be played ({skipped[0].reason if skipped else 'no notes'})")
-        kept = self.moves(placed.chords)
+        kept = self.moves(placed.chords, tick)
+        for _ in range(len(chords) - len(kept)):  # the chords skipped are not moved into
+            tick()
         params = placed.params
         delays = np.array([self.model.expected_delay(p) for p in params])
         delays += [corrections.delay_of(n) for n in placed.notes]
@@ -76,12 +82,16 @@ class Builder:
             fastest_factor(needs.required, needs.written),
         )
 
-    def moves(self, chords: list[Chord]) -> list[Chord]:
+    def moves(self, chords: list[Chord], tick: Advance | None = None) -> list[Chord]:
         """``chords`` with the move into each pose from the one before (none where the
         pose is the same), and the fingers it moves where the hand stays; into and out of
-        a hand press the hand goes over the keys."""
+        a hand press the hand goes over the keys. ``tick``: called at each chord."""
         out = chords[:1]
+        tick = tick or nothing
+        if chords:
+            tick()
         for before, chord in zip(chords, chords[1:]):
+            tick()
             if before.pose is chord.pose:
                 out.append(chord)
                 continue

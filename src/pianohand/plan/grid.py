@@ -15,6 +15,7 @@ import numpy as np
 
 STILL = 0.1  # s: a stretch with nothing moving at least this long keeps only its ends
 PAD = 3  # samples kept either side of a motion, so a gradient at the edge sees only still samples
+BLOCK = 65536  # samples resampled at once
 
 
 def sample_times(spans: Iterable[tuple[float, float]], end: float, rate: float, dense: bool = False) -> np.ndarray:
@@ -43,6 +44,11 @@ def resample(times: np.ndarray, q: np.ndarray, at: np.ndarray) -> np.ndarray:
     interpolated, held beyond its ends (as the simulator reads a reference)."""
     if times.size == 1:
         return np.tile(q[0], (np.size(at), 1))
-    idx = np.clip(np.searchsorted(times, at, side="right") - 1, 0, times.size - 2)
-    w = np.clip((at - times[idx]) / (times[idx + 1] - times[idx]), 0.0, 1.0)
-    return q[idx] + w[:, None] * (q[idx + 1] - q[idx])
+    at = np.asarray(at, dtype=float)
+    out = np.empty((at.size, q.shape[1]), dtype=np.result_type(q, at))
+    for lo in range(0, at.size, BLOCK):  # a block at a time: a few arrays of its size, not of the whole
+        t = at[lo : lo + BLOCK]
+        idx = np.clip(np.searchsorted(times, t, side="right") - 1, 0, times.size - 2)
+        w = np.clip((t - times[idx]) / (times[idx + 1] - times[idx]), 0.0, 1.0)
+        out[lo : lo + BLOCK] = q[idx] + w[:, None] * (q[idx + 1] - q[idx])
+    return out

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pianohand.hand.fingers import parse_finger
+from pianohand.plan.controls import Controls
 from pianohand.press.params import PressParams
 from pianohand.scene import Scene
 
@@ -75,3 +76,7 @@ class ActuatorMap:
     def ctrl(self, q: np.ndarray) -> np.ndarray:
         """Actuator references (T, nu) for joint references ``q`` (T, nq)."""
         return q @ self.matrix.T + self.offset
+
+    def controls(self, q: np.ndarray) -> Controls:
+        """:meth:`ctrl` of ``q``, made from ``q`` as it is read (:mod:`~pianohand.plan.controls`)."""
+        return Controls(q, self.matrix, self.offset)

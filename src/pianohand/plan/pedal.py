@@ -19,7 +19,9 @@ from dataclasses import replace
 import numpy as np
 
 from pianohand.keyboard.pedal import pedal_angle
+from pianohand.plan.controls import Controls
 from pianohand.plan.grid import resample
+from pianohand.plan.lazy import Resampled
 from pianohand.plan.types import Plan
 from pianohand.scene import Scene
 from pianohand.score.pedal import Intervals
@@ -105,11 +107,16 @@ class Pedalling:
         last = max(int(kept[-1]), int(off.max()) + round(TAIL / dt))
         index = np.unique(np.concatenate([kept, on - 1, on, off - 1, off, [last]]))
         times = index * dt
-        q = resample(plan.times, plan.q, times)
-        ctrl = resample(plan.times, plan.ctrl, times)
-        down = np.zeros(index.size, bool)
-        for a, b in zip(on, off):
-            down |= (index >= a) & (index < b)
-        ctrl[:, self.scene.pedal_actuator] = np.where(down, PUSH * pedal_angle(), 0.0)
+        q = Resampled(plan.q, plan.times, times)  # made as read (pianohand.plan.lazy)
+        starts = np.zeros(index.size + 1, int)  # +1 where a press begins, -1 where it ends
+        np.add.at(starts, np.searchsorted(index, on), 1)
+        np.add.at(starts, np.searchsorted(index, off), -1)
+        down = np.cumsum(starts[:-1]) > 0
+        column, value = self.scene.pedal_actuator, PUSH * pedal_angle()
+        if isinstance(plan.ctrl, Controls) and plan.ctrl.derived:  # made from q: the same numbers
+            ctrl = plan.ctrl.of(q).pedalled(column, value, down)
+        else:
+            ctrl = resample(plan.times, np.asarray(plan.ctrl), times)
+            ctrl[:, column] = np.where(down, value, 0.0)
         pedal: Intervals = tuple((float(a * dt + down_lead), float(b * dt + up_lead)) for a, b in zip(on, off))
         return replace(plan, times=times, q=q, ctrl=ctrl, pedal=pedal)

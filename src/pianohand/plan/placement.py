@@ -12,6 +12,7 @@ asked (:mod:`pianohand.plan.repair`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Callable
 
 import numpy as np
 
@@ -66,16 +67,20 @@ class Placer:
         skipped: tuple[Skip, ...],
         corrections: Corrections = NONE,
         loud: frozenset = frozenset(),
+        tick: Callable[[], None] | None = None,
     ) -> Placement:
         """Every chord placed in ``runs`` of hand positions; ``given``: (onset, pitch) of the
         notes whose finger the score gives (never refingered); each finger's press asks for
         its note's velocity plus its practice correction; ``loud``: (onset, pitch) of the
-        notes to stroke with the arm where a stroke plays cleanly."""
+        notes to stroke with the arm where a stroke plays cleanly; ``tick`` called as each
+        chord is placed."""
         out = Placement(skipped=list(skipped))
         run_pose: dict[int, np.ndarray | None] = {}
         for run in runs:
             for j in range(run.first, run.end):
                 self._place(j, chords[j], run, run_pose, given, rehearse, corrections, out, loud)
+                if tick is not None:
+                    tick()
         return out
 
     def params(self, note: Note, corrections: Corrections = NONE) -> PressParams:

@@ -1,20 +1,18 @@
 """The planner: a fingered score through every stage to one joint reference.
 
-Stages, in order: chords and hand positions (:mod:`~pianohand.plan.chords`), their poses
-(:mod:`~pianohand.plan.poses`, repaired or rehearsed where needed:
-:mod:`~pianohand.plan.placement`), the moves between them (:mod:`~pianohand.plan.moves`),
-what the hand needs in time and the tempo factor (:mod:`~pianohand.plan.tempo`), the notes'
-times (:mod:`~pianohand.plan.schedule`), the sampled reference (:mod:`~pianohand.plan.reference`)
-and the sustain pedal (:mod:`~pianohand.plan.pedal`).
+Stages, in order: chords and hand positions (:mod:`~pianohand.plan.chords`), their poses (:mod:`~pianohand.plan.poses`,
+repaired or rehearsed where needed: :mod:`~pianohand.plan.placement`), the moves between them
+(:mod:`~pianohand.plan.moves`), what the hand needs in time and the tempo factor (:mod:`~pianohand.plan.tempo`), the
+notes' times (:mod:`~pianohand.plan.schedule`), the sampled reference (:mod:`~pianohand.plan.reference`) and the
+sustain pedal (:mod:`~pianohand.plan.pedal`).
 
-Tempo: ``tempo="score"`` plays the written times; where the hand cannot meet one, that
-chord comes later by as much as the hand needs, and the plan's adjustments say where, why and
-by how much (``strict`` fails at the first such place instead). A number plays at that many
-BPM the same way. ``uniform`` slows the whole piece by one factor instead, just enough for
-every segment (the thesis' trajectory scaling); ``"max"`` plays uniformly as fast as the hand
-can. Without ``scaling`` (the thesis' execution without trajectory scaling, Fig. 4.8 and 4.15),
-each chord is played as soon as the hand can after the one before, whatever the score's
-rhythm. ``Plan.tempo_factor`` is the played length over the written length.
+Tempo: ``tempo="score"`` plays the written times; where the hand cannot meet one, that chord comes later by as much
+as the hand needs, and the plan's adjustments say where, why and by how much (``strict`` fails at the first such place
+instead). A number plays at that many BPM the same way. ``uniform`` slows the whole piece by one factor instead, just
+enough for every segment (the thesis' trajectory scaling); ``"max"`` plays uniformly as fast as the hand can. Without
+``scaling`` (the thesis' execution without trajectory scaling, Fig. 4.8 and 4.15), each chord is played as soon as the
+hand can after the one before, whatever the score's rhythm. ``Plan.tempo_factor`` is the played length over the
+written length.
 """
 
 from __future__ import annotations
@@ -48,6 +46,7 @@ from pianohand.plan.types import Adjustment, Build, Plan, TempoError
 from pianohand.press.collect import hover_settings
 from pianohand.press.model import PressModel
 from pianohand.press.profile import LIFT_TIME
+from pianohand.progress import Progress
 from pianohand.scene import Scene
 from pianohand.score.fingering import Spans, assign_fingers
 from pianohand.score.score import Score, fit_to_range
@@ -125,20 +124,20 @@ class Planner:
         scaling: bool = True,
         uniform: bool = False,
         corrections: Corrections = NONE,
+        progress: Progress | None = None,
     ) -> Plan:
-        """The plan for ``score`` (see the module doc for ``tempo``, ``strict``, ``scaling``
-        and ``uniform``), each note's press with its practice ``corrections``
-        (:mod:`pianohand.practice`).
+        """The plan for ``score`` (see the module doc for ``tempo``, ``strict``, ``scaling`` and ``uniform``), each
+        note's press with its practice ``corrections`` (:mod:`pianohand.practice`), each build told on ``progress``
+        (:mod:`pianohand.progress`).
 
-        Every note is first planned from its finger's own press pose — the pose its press
-        model was learned and calibrated from, so velocities and note times are the
-        model's. When that is too slow for the tempo asked for (or for ``"max"``), the
-        piece is planned again in hand positions — one pose for each run of notes whose
-        fingers keep their keys, so the hand does not move between them — and that plan
-        is taken if it is faster. When rehearsal is automatic and the piece has few
-        chords off their press poses, both are built again, rehearsed: up to four builds."""
+        Every note is first planned from its finger's own press pose — the pose its press model was learned and
+        calibrated from, so velocities and note times are the model's. When that is too slow for the tempo asked for
+        (or for ``"max"``), the piece is planned again in hand positions — one pose for each run of notes whose
+        fingers keep their keys, so the hand does not move between them — and that plan is taken if it is faster.
+        When rehearsal is automatic and the piece has few chords off their press poses, both are built again,
+        rehearsed: up to four builds."""
         t0 = time.perf_counter()
-        staged = self.stage(score, tempo, strict, scaling, uniform, corrections)
+        staged = self.stage(score, tempo, strict, scaling, uniform, corrections, progress)
         return self.pedalling.apply(self.finish(staged, staged.timeline, staged.slowed, t0=t0), score)
 
     def stage(
@@ -149,6 +148,7 @@ class Planner:
         scaling: bool = True,
         uniform: bool = False,
         corrections: Corrections = NONE,
+        progress: Progress | None = None,
     ) -> Staged:
         """Everything :meth:`plan` does before the notes are scheduled: ``score`` fitted to the keyboard, fingered
         for this hand and built (with the arm strokes its loud notes are worth), and this hand's own timeline; a
@@ -163,10 +163,10 @@ class Planner:
         want = None if mode == "max" else (1.0 if mode == "score" else score.tempo / bpm)
         timing = (want, strict, scaling, uniform)
         rehearsed = bool(self.rehearse)
-        built = self._fastest(score, want, given, rehearsed, uniform, corrections)
+        built = self._fastest(score, want, given, rehearsed, uniform, corrections, progress)
         if self.rehearse is None and 0 < built.untrained <= AUTO_REHEARSE:
-            built, rehearsed = self._fastest(score, want, given, True, uniform, corrections), True
-        built, timeline, slowed = self._stroked(built, score, given, rehearsed, corrections, timing)
+            built, rehearsed = self._fastest(score, want, given, True, uniform, corrections, progress), True
+        built, timeline, slowed = self._stroked(built, score, given, rehearsed, corrections, timing, progress)
         return Staged(score, built, rehearsed, mode if scaling else "unscaled", bpm, timing, timeline, slowed)
 
     def finish(
@@ -184,12 +184,12 @@ class Planner:
         planned = schedule(built, timeline, self.lift_time, origin)
         check_length(planned, staged.bpm)
         planned, adjusted = self.strokes.keep(built.chords, planned, built.adjustments)
-        times, q = self.reference.sample(built.chords, planned)
+        times, q = self.reference.lazy(built.chords, planned)
         return Plan(
             joint_names=self.ik.joint_names,
             times=times,
             q=q,
-            ctrl=self.actuators.ctrl(q),
+            ctrl=self.actuators.controls(q),
             notes=tuple(planned),
             skipped=tuple(built.skipped),
             tempo_factor=timeline.factor,
@@ -207,19 +207,18 @@ class Planner:
         )
 
     def _stroked(
-        self, built: Build, score: Score, given: frozenset, rehearse: bool, corrections: Corrections, timing: tuple
+        self, built: Build, score: Score, given: frozenset, rehearse: bool, corrections: Corrections, timing, progress
     ) -> tuple[Build, Timeline, list[Adjustment]]:
-        """``built`` with its timeline and the places slowed — or placed again with arm
-        strokes on the notes worth one (:meth:`~pianohand.plan.arm.Strokes.loud`,
-        ``timing``: want, strict, scaling, uniform), unless rehearsal is off or that plays
-        longer or is slowed in more places."""
+        """``built`` with its timeline and the places slowed — or placed again with arm strokes on the notes worth one
+        (:meth:`~pianohand.plan.arm.Strokes.loud`, ``timing``: want, strict, scaling, uniform), unless rehearsal is
+        off or that plays longer or is slowed in more places."""
         want, strict, scaling, uniform = timing
         timeline, slowed = self._timeline(built, score, want, strict, scaling, uniform)
         planned = schedule(built, timeline, self.lift_time)
         loud = self.strokes.loud(built.chords, planned) if self.rehearse is not False else frozenset()
         if not loud:
             return built, timeline, slowed
-        again = self.builder.build(score, built.hand_positions, given, rehearse, corrections, loud)
+        again = self.builder.build(score, built.hand_positions, given, rehearse, corrections, loud, progress)
         then, more = self._timeline(again, score, want, False, scaling, uniform)
         if then.times[-1] > timeline.times[-1] + 1e-9 or len(more) > len(slowed):
             return built, timeline, slowed
@@ -228,10 +227,9 @@ class Planner:
     def _timeline(
         self, built: Build, score: Score, want: float | None, strict: bool, scaling: bool, uniform: bool
     ) -> tuple[Timeline, list[Adjustment]]:
-        """When the chords play, and the places slowed down for the hand: at ``want`` times
-        the written intervals, later only where the hand needs it; with ``uniform`` (or
-        ``want`` None: as fast as it can) all of them by one factor; without ``scaling``
-        each as soon as it can."""
+        """When the chords play, and the places slowed down for the hand: at ``want`` times the written intervals,
+        later only where the hand needs it; with ``uniform`` (or ``want`` None: as fast as it can) all of them by one
+        factor; without ``scaling`` each as soon as it can."""
         kept, needs = built.chords, built.needs
         onsets = np.array([c.onset for c in kept])
         if not scaling:
@@ -259,19 +257,13 @@ class Planner:
         return slowdowns(kept, built.notes, built.needs, pacing, rate, leaders)
 
     def _fastest(
-        self,
-        score: Score,
-        want: float | None,
-        given: frozenset,
-        rehearse: bool,
-        uniform: bool,
-        corrections: Corrections,
+        self, score: Score, want: float | None, given: frozenset, rehearse: bool, uniform: bool, corrections, progress
     ) -> Build:
         """The build of every note from its own press pose, or — when that is slower than
         ``want`` — in hand positions if those play the piece in less time."""
-        built = self.builder.build(score, False, given, rehearse, corrections)
+        built = self.builder.build(score, False, given, rehearse, corrections, progress=progress)
         if want is None or built.fastest > want * (1 + 1e-9):
-            fast = self.builder.build(score, True, given, rehearse, corrections)
+            fast = self.builder.build(score, True, given, rehearse, corrections, progress=progress)
             if self._length(fast, want, uniform) < self._length(built, want, uniform):
                 built = fast
         return built

@@ -23,6 +23,7 @@ from pianohand.ik.poses import PressPoses
 from pianohand.plan.durations import TAIL
 from pianohand.plan.grid import sample_times
 from pianohand.plan.joints import JointMap, joints_of
+from pianohand.plan.lazy import Made
 from pianohand.plan.poses import PoseChooser
 from pianohand.plan.types import Chord, PlannedNote
 from pianohand.press import hand
@@ -50,22 +51,32 @@ def moves(chords: list[Chord], planned: list[PlannedNote]) -> list[tuple[int, fl
 def poses_and_moves(chords: list[Chord], planned: list[PlannedNote], times: np.ndarray) -> np.ndarray:
     """Each pose held, and the move into it (:func:`moves`); where a later move begins
     before an earlier one is done, the later one."""
-    q = np.tile(chords[0].pose, (times.size, 1))
-    spans = moves(chords, planned)
-    if not spans:
+    return _Moves(chords, planned, times).rows(0, times.size)
+
+
+class _Moves:
+    """:func:`poses_and_moves` at ``times``, row ``lo`` to ``hi`` at a time."""
+
+    def __init__(self, chords: list[Chord], planned: list[PlannedNote], times: np.ndarray):
+        self.chords, self.times = chords, times
+        spans = moves(chords, planned)
+        self.moving = [k for k, _, _ in spans]
+        self.begins = np.array([b for _, b, _ in spans], dtype=float)
+        self.first = np.searchsorted(times, self.begins)
+        self.arrive = np.searchsorted(times, np.array([e for _, _, e in spans], dtype=float))
+        # Each sample follows the last move begun by then: a move's samples run until a later one begins.
+        self.until = np.minimum.accumulate(np.append(self.first, times.size)[::-1])[::-1][1:]
+
+    def rows(self, lo: int, hi: int) -> np.ndarray:
+        q = np.tile(self.chords[0].pose, (hi - lo, 1))
+        for j in np.flatnonzero((self.first < hi) & (self.until > lo) & (self.first < self.until)):
+            k, a, b, begin = self.moving[j], int(self.first[j]), int(self.until[j]), self.begins[j]
+            cut = min(int(self.arrive[j]), b)
+            if cut > max(a, lo):
+                r0, r1 = max(a, lo), min(cut, hi)
+                q[r0 - lo : r1 - lo] = self.chords[k].move.sample(self.times[r0:r1] - begin).positions
+            q[max(cut, lo) - lo : max(min(b, hi) - lo, 0)] = self.chords[k].pose
         return q
-    moving, begins, ends = (list(x) for x in zip(*spans))
-    first, arrive = np.searchsorted(times, begins), np.searchsorted(times, ends)
-    # Each sample follows the last move begun by then: a move's samples run until a later one begins.
-    until = np.minimum.accumulate(np.append(first, times.size)[::-1])[::-1][1:]
-    for k, lo, hi, stop, begin in zip(moving, first, until, arrive, begins):
-        if lo >= hi:
-            continue
-        cut = min(stop, hi)
-        if cut > lo:
-            q[lo:cut] = chords[k].move.sample(times[lo:cut] - begin).positions
-        q[cut:hi] = chords[k].pose
-    return q
 
 
 def _hand_times(mine: list[PlannedNote]) -> tuple[float, float]:
@@ -102,20 +113,36 @@ class Reference:
     def sample(self, chords: list[Chord], planned: list[PlannedNote]) -> tuple[np.ndarray, np.ndarray]:
         """Sample times (from 0 to TAIL after the last lift; see :mod:`~pianohand.plan.grid`)
         and joint references (T, nq)."""
+        times, q = self.lazy(chords, planned)
+        return times, np.asarray(q)
+
+    def lazy(self, chords: list[Chord], planned: list[PlannedNote]) -> tuple[np.ndarray, Made]:
+        """:meth:`sample`'s times, and its joint references made as they are read
+        (:mod:`~pianohand.plan.lazy`): each press prepared once, and added to each block
+        of rows it reaches, in the order :meth:`sample` adds them, after the poses and
+        moves — hand presses first, by chord, then finger presses, by note."""
         end = max(p.offset for p in planned) + self.lift_time + TAIL
         by_chord: dict[int, list[PlannedNote]] = {}
         for p in planned:
             by_chord.setdefault(p.chord, []).append(p)
-        spans = self._busy(chords, planned, by_chord)
-        times = sample_times(spans, end, self.control_rate, self.dense)
-        q = poses_and_moves(chords, planned, times)
-        for k, c in enumerate(chords):
-            if c.hand_press is not None:  # the mount presses: every note of the chord at once
-                self._hand_press(c.hand_press, by_chord[k], times, q)
-        for p in planned:
-            if chords[p.chord].hand_press is None:
-                self._finger_press(p, chords[p.chord].pose, times, q)
-        return times, q
+        times = sample_times(self._busy(chords, planned, by_chord), end, self.control_rate, self.dense)
+        presses = [  # the mount presses: every note of the chord at once
+            self._hand_press(c.hand_press, by_chord[k], times) for k, c in enumerate(chords) if c.hand_press is not None
+        ]
+        presses += [
+            self._finger_press(p, chords[p.chord].pose, times) for p in planned if chords[p.chord].hand_press is None
+        ]
+        base = _Moves(chords, planned, times)
+        first = np.array([a for a, _, _ in presses], dtype=int)
+        last = np.array([b for _, b, _ in presses], dtype=int)
+
+        def rows(lo: int, hi: int) -> np.ndarray:
+            q, t = base.rows(lo, hi), times[lo:hi]
+            for j in np.flatnonzero((first < hi) & (last > lo)):
+                presses[j][2](t, q)
+            return q
+
+        return times, Made((times.size, len(self.joints.names)), rows)
 
     def _busy(
         self, chords: list[Chord], planned: list[PlannedNote], by_chord: dict[int, list[PlannedNote]]
@@ -136,26 +163,38 @@ class Reference:
     def _press_times(self, p: PlannedNote) -> PressTimes:
         return PressTimes.for_note(p.press_start, p.params.time_from_start, p.onset, p.lift_start, self.lift_time)
 
-    def _hand_press(self, press: hand.HandPress, mine: list[PlannedNote], times: np.ndarray, q: np.ndarray) -> None:
+    def _hand_press(self, press: hand.HandPress, mine: list[PlannedNote], times: np.ndarray) -> tuple:
         """The mount's descent, hold and lift, and each finger holding its key down,
-        flexing as its own press does (zero outside the press, so only its samples change)."""
+        flexing as its own press does (zero outside the press, so only its samples change):
+        (first row, end row, add(t, q) to the rows of q at times t)."""
         start, lift_start = _hand_times(mine)
-        window = slice(
-            int(np.searchsorted(times, min(start, lift_start))),
-            int(np.searchsorted(times, lift_start + press.lift_time, side="right")) + 1,
-        )
-        t = times[window]
-        q[window, self.joints.mount_z] -= hand.descent(t, press, start, lift_start)
-        hold = hand.FLEX * hand.holding(t, press, start, lift_start)
+        fingers = []
         for p in mine:
             idx = self.joints.press[p.note.finger]
             own = self.poses.find(p.note.finger, p.note.pitch).q
-            if own is None:
-                continue
-            q[window, idx[0]] += np.sign(self.joints.press_goal(p.note.finger, p.params)[0] - own[idx[0]]) * hold
+            if own is not None:
+                fingers.append((idx[0], np.sign(self.joints.press_goal(p.note.finger, p.params)[0] - own[idx[0]])))
 
-    def _finger_press(self, p: PlannedNote, pose: np.ndarray, times: np.ndarray, q: np.ndarray) -> None:
-        """One finger's press on top of ``pose``, moving its joints as from its own press pose."""
+        def window(t: np.ndarray) -> slice:
+            return slice(
+                int(np.searchsorted(t, min(start, lift_start))),
+                int(np.searchsorted(t, lift_start + press.lift_time, side="right")) + 1,
+            )
+
+        def add(t: np.ndarray, q: np.ndarray) -> None:
+            rows = window(t)
+            t = t[rows]
+            q[rows, self.joints.mount_z] -= hand.descent(t, press, start, lift_start)
+            hold = hand.FLEX * hand.holding(t, press, start, lift_start)
+            for col, sign in fingers:
+                q[rows, col] += sign * hold
+
+        whole = window(times)
+        return whole.start, whole.stop, add
+
+    def _finger_press(self, p: PlannedNote, pose: np.ndarray, times: np.ndarray) -> tuple:
+        """One finger's press on top of ``pose``, moving its joints as from its own press pose:
+        (first row, end row, add(t, q) to the rows of q at times t)."""
         f = p.note.finger
         press = self.chooser.press(pose, p.note, p.params)
         idx, base, own, goal = press.joints, press.hover, press.own, press.goal
@@ -169,13 +208,22 @@ class Reference:
             idx = idx + [self.joints.abduction[f]]
             base, goal = np.append(base, j4), np.append(goal, j4 + sweep / max(reached, 1e-6))
             frozen, held = np.append(frozen, j4 + sweep), np.append(held, j4 + sweep)
-        for rows, offsets in timing.segments(times, base, goal, frozen, held):
-            q[rows, idx] += offsets
         stroke = self.stroke(p.params)
-        if stroke is not None:
-            peak = fastest(p.press_start, p.params)
-            lo, hi = np.searchsorted(times, stroke.busy(peak), side="right")
-            q[lo:hi, self.joints.mount_z] += stroke.offsets(times[lo:hi], peak)
+        peak = fastest(p.press_start, p.params) if stroke is not None else 0.0
+
+        def add(t: np.ndarray, q: np.ndarray) -> None:
+            for rows, offsets in timing.segments(t, base, goal, frozen, held):
+                q[rows, idx] += offsets
+            if stroke is not None:
+                lo, hi = np.searchsorted(t, stroke.busy(peak), side="right")
+                q[lo:hi, self.joints.mount_z] += stroke.offsets(t[lo:hi], peak)
+
+        ends = list(timing.busy()[0] + timing.busy()[1])
+        rows = [
+            *np.searchsorted(times, ends),
+            *(np.searchsorted(times, stroke.busy(peak), side="right") if stroke else ()),
+        ]
+        return min(rows), max(rows) + 1, add
 
     def sweep(self, pose: np.ndarray, note: Note, idx: list[int], frozen: np.ndarray, own_frozen: np.ndarray) -> float:
         """The change of ``note``'s finger abduction (J4) that makes its tip, pressed from

@@ -62,7 +62,7 @@ def schedule(built: Build, timeline: Timeline, lift_time: float, origin: float |
     planned = []
     for i, n in enumerate(notes):
         onset = origin + float(timeline.at(n.onset))
-        offset = timeline.end(n.onset, onset, n.duration)
+        offset = written = timeline.end(n.onset, onset, n.duration)
         shortened = 0.0
         k = built.need_by[i]
         if k is not None:
@@ -77,7 +77,9 @@ def schedule(built: Build, timeline: Timeline, lift_time: float, origin: float |
         lift = offset - release_delay(params[i], release_delays[i], offset - onset)
         if k is not None:  # a longer release starts the lift sooner, never later than the next chord allows
             lift = min(lift, latest - release_delays[i])
-        planned.append(PlannedNote(n, onset, offset, onset - delays[i], lift, params[i], note_chord[i], shortened))
+        planned.append(
+            PlannedNote(n, onset, offset, onset - delays[i], lift, params[i], note_chord[i], shortened, written)
+        )
     return planned
 
 

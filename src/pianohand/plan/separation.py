@@ -18,7 +18,7 @@ import numpy as np
 
 from pianohand.errors import PianohandError
 from pianohand.keyboard.notes import note_name
-from pianohand.plan.grid import resample
+from pianohand.plan.lazy import Resampled
 from pianohand.plan.types import Plan
 from pianohand.scene import Scene
 
@@ -79,9 +79,9 @@ def conflicts(scene: Scene, plan: Plan) -> list[Conflict]:
     adr = np.array([scene.qpos_adr(n) for n in plan.joint_names])
     right, left = (hand_geoms(scene, h.prefix) for h in scene.hands[:2])
     at = np.arange(0.0, plan.duration + CHECK_PERIOD, CHECK_PERIOD)
-    q = resample(plan.times, plan.q, at)
+    rows = (row for _, block in Resampled(plan.q, plan.times, at).blocks() for row in block)  # a block at a time
     out, inside = [], False
-    for t, row in zip(at, q):
+    for t, row in zip(at, rows):
         data.qpos[adr] = row
         mujoco.mj_kinematics(m, data)
         d, ga, gb = nearest(scene, data, right, left)

@@ -24,14 +24,15 @@ import numpy as np
 from pianohand.errors import ConfigError
 from pianohand.plan.corrections import NONE, Corrections
 from pianohand.plan.durations import CONTROL_RATE
-from pianohand.plan.grid import resample
 from pianohand.plan.joints import ActuatorMap
+from pianohand.plan.lazy import Columns, Resampled
 from pianohand.plan.planner import Planner, Staged
 from pianohand.plan.schedule import lead_in
 from pianohand.plan.separation import Handoff, HandsCollide, conflicts, culprits, describe
 from pianohand.plan.tempo import Pacing, Timeline, earliest, paced, tempo_factor
 from pianohand.plan.types import Adjustment, Plan, TempoError
 from pianohand.press.model import PressModel
+from pianohand.progress import Progress, labelled
 from pianohand.scene import Scene
 from pianohand.score.fingering import Spans
 from pianohand.score.hands import split, thumbs_inward
@@ -98,13 +99,15 @@ class TwoHandPlanner:
         scaling: bool = True,
         uniform: bool = False,
         corrections: Corrections = NONE,
+        progress: Progress | None = None,
     ) -> Plan:
-        """The plan for both hands (the arguments as :meth:`Planner.plan`'s)."""
+        """The plan for both hands (the arguments as :meth:`Planner.plan`'s; each hand's
+        builds told on ``progress`` as "planning (right hand)", "planning (left hand)")."""
         t0 = time.perf_counter()
         if not score.notes:
             raise ConfigError(f"{score.name} has no notes to play")
         score = split(score, self.spans)  # once: the rounds below only hand notes over or skip them
-        options = (tempo, strict, scaling, uniform, corrections)
+        options = (tempo, strict, scaling, uniform, corrections, progress)
         # What became of the notes where the hands collided, kept for the next plan of the
         # same notes (practice plans a piece again with its corrections), and tried first:
         # then handed over to the other hand where it can hold them, or skipped.
@@ -124,18 +127,18 @@ class TwoHandPlanner:
 
     def _apart(self, score: Score, options: tuple, given_up: dict, handoff: bool, t0: float) -> Plan:
         """The plan of ``score`` (``options``: tempo, strict, scaling, uniform,
-        corrections) with the hands kept apart: planned again, up to COLLISION_ROUNDS times,
+        corrections, progress) with the hands kept apart: planned again, up to COLLISION_ROUNDS times,
         each time giving up (``handoff``: handing over, where it can) the notes where the
         last plan collided (``given_up`` grows); a HandsCollide error if that does not part
         them."""
-        tempo, strict, scaling, uniform, corrections = options
+        tempo, strict, scaling, uniform, corrections, progress = options
         done: dict = {}  # (side, notes) -> Staged: a hand whose notes a round left alone is not staged again
         for _ in range(COLLISION_ROUNDS):
             parts, other = self.parts(score, given_up)
             for side, part in parts.items():
                 if (side, part.notes) not in done:
                     done[(side, part.notes)] = self.planners[side].stage(
-                        part, tempo, strict, scaling, uniform, corrections
+                        part, tempo, strict, scaling, uniform, corrections, labelled(progress, f"{side} hand")
                     )
             staged = {side: done[(side, part.notes)] for side, part in parts.items()}
             timelines, slowed, factor = self._timelines(staged)
@@ -229,16 +232,16 @@ class TwoHandPlanner:
         (each hand's held beyond its own end), their notes (the left hand's chords numbered
         after the right hand's), skips and adjustments together."""
         times = np.unique(np.concatenate([p.times for p in plans.values()]))
-        q = np.zeros((times.size, len(self.joint_names)))
-        col = 0
+        parts, col = [], 0  # made as read, each hand's from its own (pianohand.plan.lazy)
         for side in ("right", "left"):
             names = self.planners[side].ik.joint_names
             p = plans.get(side)
             if p is None:  # a hand that does not play rests at its home
-                q[:, col : col + len(names)] = self.planners[side].ik.rest
+                parts.append((col, self.planners[side].ik.rest))
             else:
-                q[:, col : col + len(names)] = resample(p.times, p.q, times)
+                parts.append((col, Resampled(p.q, p.times, times)))
             col += len(names)
+        q = Columns(times.size, len(self.joint_names), parts)
         shift = {"right": 0, "left": len(staged["right"].built.chords) if "right" in staged else 0}
         notes, adjustments, presses = [], [], {}
         for side, p in plans.items():
@@ -250,7 +253,7 @@ class TwoHandPlanner:
             joint_names=self.joint_names,
             times=times,
             q=q,
-            ctrl=self.actuators.ctrl(q),
+            ctrl=self.actuators.controls(q),
             notes=tuple(sorted(notes, key=lambda n: (n.onset, n.note.pitch))),
             skipped=tuple(s for p in plans.values() for s in p.skipped) + tuple(other),
             tempo_factor=factor,

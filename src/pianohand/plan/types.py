@@ -8,8 +8,10 @@ from typing import Literal, Mapping
 import numpy as np
 
 from pianohand.errors import PianohandError
+from pianohand.measures import lead_in
 from pianohand.motion.trajectory import JointTrajectory
 from pianohand.plan.durations import ARC_SETTLE, FINGER_SETTLE, SETTLE, STROKE_SETTLE
+from pianohand.plan.lazy import Rows
 from pianohand.press.hand import HandPress
 from pianohand.press.params import PressParams
 from pianohand.score.score import Note, Skip
@@ -133,6 +135,7 @@ class PlannedNote:
     params: PressParams
     chord: int
     shortened: float = 0.0  # s cut from the written (scaled) duration to free the finger
+    written_offset: float = float("nan")  # plan time of the written offset (NaN: a rehearsal's press)
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,8 +144,8 @@ class Plan:
 
     joint_names: tuple[str, ...]
     times: np.ndarray  # (T,)
-    q: np.ndarray  # (T, nq) kinematic-model joint references
-    ctrl: np.ndarray  # (T, nu) actuator references for the scene
+    q: np.ndarray | Rows  # (T, nq) kinematic-model joint references (a planner's: made as read)
+    ctrl: np.ndarray | Rows  # (T, nu) actuator references for the scene (a planner's: made from q as read)
     notes: tuple[PlannedNote, ...]
     skipped: tuple[Skip, ...]
     tempo_factor: float  # played length / written length (first chord to last)
@@ -180,3 +183,13 @@ class Plan:
     def expected(self) -> list[tuple[float, float, int, int]]:
         """(onset, offset, pitch, velocity) of every planned note."""
         return [(n.onset, n.offset, n.note.pitch, n.note.velocity) for n in self.notes]
+
+    def written(self) -> list[tuple[float, float, int, int]]:
+        """(onset, offset, pitch, velocity) of every planned note as written, in plan time:
+        held to its written offset, as the plan's timeline places it."""
+        return [(n.onset, n.written_offset, n.note.pitch, n.note.velocity) for n in self.notes]
+
+    def lead_in(self) -> float:
+        """How much later than written the plan plays its earliest written note (s): the one
+        constant shift between the plan and the written times."""
+        return lead_in([(n.note.onset, n.onset) for n in self.notes])
