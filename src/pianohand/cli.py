@@ -507,7 +507,10 @@ def evaluate(
     paths: list[str] = typer.Argument(..., help="MIDI files and folders of them (searched recursively)."),
     out: str = typer.Option("pianohand-out/evaluate", help="Folder for the results and each piece's outputs."),
     workers: int = typer.Option(
-        os.cpu_count() or 1, min=1, max=MAX_WORKERS, help="Local worker processes (default: the cores)."
+        min(os.cpu_count() or 1, MAX_WORKERS),
+        min=1,
+        max=MAX_WORKERS,
+        help="Local worker processes (default: the cores).",
     ),
     ray: bool = typer.Option(False, "--ray", help="Run on Ray: RAY_ADDRESS's cluster, else a local Ray."),
     ray_address: Optional[str] = typer.Option(None, help="Run on the Ray cluster at this address."),
