@@ -25,6 +25,7 @@ from pianohand.errors import ConfigError
 from pianohand.evaluation import matched
 from pianohand.plan.controls import Controls
 from pianohand.plan.corrections import NONE, Corrections, key_of
+from pianohand.plan.lazy import Rows
 from pianohand.plan.planner import Planner
 from pianohand.plan.types import Plan
 from pianohand.progress import Progress, labelled
@@ -129,12 +130,14 @@ def practise(
 
 def _digest(plan: Plan) -> bytes:
     """A fingerprint of what ``plan`` plays: its sample times, joint and actuator references
-    (read in place, not copied), notes."""
+    (read a block at a time, never made whole), notes."""
     h = hashlib.blake2b(digest_size=16)
     h.update(np.ascontiguousarray(plan.times))
-    h.update(np.ascontiguousarray(plan.q))
+    for _, block in plan.q.blocks() if isinstance(plan.q, Rows) else [(0, plan.q)]:  # never the whole array
+        h.update(np.ascontiguousarray(block))
     if not isinstance(plan.ctrl, Controls):
-        h.update(np.ascontiguousarray(plan.ctrl))
+        for _, block in plan.ctrl.blocks() if isinstance(plan.ctrl, Rows) else [(0, plan.ctrl)]:
+            h.update(np.ascontiguousarray(block))
     elif plan.ctrl.pedal is not None:  # the rest of them follows from q
         h.update(np.ascontiguousarray(plan.ctrl.pedal[2]))
     h.update(repr([(n.onset, n.offset, n.note.pitch, n.note.velocity) for n in plan.notes]).encode())
