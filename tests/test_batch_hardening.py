@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from cli_lines import one_line as _one_line
 from inputs import midi_bytes
 from pianohand.batch import Batch, evaluate_repertoire
 from pianohand.cli import app
@@ -24,16 +25,6 @@ ONCE = PlayOptions(practice=1)
 TWO_NOTES = midi_bytes([(0, 48, 60), (48, 48, 62)])
 SONGS = Path(__file__).resolve().parents[1] / "assets" / "songs"
 runner = CliRunner()
-
-
-def _one_line(args, *words) -> str:
-    r = runner.invoke(app, [str(a) for a in args])
-    lines = [line for line in r.output.splitlines() if line.strip()]
-    assert r.exit_code == 2 and "Traceback" not in r.output, r.output
-    assert len(lines) == 1 and lines[0].startswith("error: "), r.output
-    for w in words:
-        assert w in lines[0], lines[0]
-    return lines[0]
 
 
 def _write(path: Path, data: bytes = TWO_NOTES) -> Path:

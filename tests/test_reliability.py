@@ -11,6 +11,7 @@ import pytest
 import torch
 from typer.testing import CliRunner
 
+from cli_lines import one_line as _one_line
 from inputs import goals_json, midi_bytes, smpte
 from pianohand.bounds import MAX_SECONDS
 from pianohand.cli import app
@@ -22,16 +23,6 @@ from pianohand.score import Note, Score, load_score
 from pianohand.sim import simulate
 
 runner = CliRunner()
-
-
-def _one_line(args, *words):
-    r = runner.invoke(app, [str(a) for a in args])
-    lines = [line for line in r.output.splitlines() if line.strip()]
-    assert r.exit_code == 2 and "Traceback" not in r.output, r.output
-    assert len(lines) == 1 and lines[0].startswith("error: "), r.output
-    for w in words:
-        assert w in lines[0], lines[0]
-    return lines[0]
 
 
 def _file(tmp_path, name, content):
