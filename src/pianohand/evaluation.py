@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from pianohand.matching import match_notes, precision_recall_f1
-from pianohand.measures import NoteScores, key_press_scores, onset_offset_scores, shifted
+from pianohand.measures import NoteScores, key_press_scores, note_arrays, onset_offset_scores, shifted
 from pianohand.plan import Plan
 from pianohand.score.pedal import Intervals, sustained
 from pianohand.sim import Recording
@@ -94,21 +94,10 @@ class Report:
         return d
 
 
-def _hz(pitches) -> np.ndarray:
-    return 440.0 * 2.0 ** ((np.asarray(pitches, dtype=float) - 69.0) / 12.0)
-
-
-def _intervals(notes) -> tuple[np.ndarray, np.ndarray]:
-    if not notes:
-        return np.zeros((0, 2)), np.zeros(0)
-    arr = np.array([[on, max(off, on + 1e-3)] for on, off, _, _ in notes], dtype=float)
-    return arr, _hz([p for _, _, p, _ in notes])
-
-
 def note_scores(reference, estimate, onset_tolerance: float) -> NoteScores:
     """mir_eval's onset-only note precision, recall and F1 (:func:`~pianohand.matching.precision_recall_f1`)."""
-    ref_i, ref_p = _intervals(reference)
-    est_i, est_p = _intervals(estimate)
+    ref_i, ref_p = note_arrays(reference)
+    est_i, est_p = note_arrays(estimate)
     if not len(ref_i) and not len(est_i):
         return NoteScores(1.0, 1.0, 1.0)
     if not len(ref_i) or not len(est_i):
@@ -179,8 +168,8 @@ def _stats_ms(values) -> dict:
 def matched(reference, played, onset_tolerance: float = 0.05) -> list[tuple[int, int]]:
     """Pairs (index into ``reference``, index into ``played``), by reference index, of the
     notes (onset, offset, pitch, velocity) matched by pitch and onset within ``onset_tolerance`` s."""
-    ref_i, ref_p = _intervals(reference)
-    est_i, est_p = _intervals(played)
+    ref_i, ref_p = note_arrays(reference)
+    est_i, est_p = note_arrays(played)
     if not (len(ref_i) and len(est_i)):
         return []
     return [(int(ri), int(ei)) for ri, ei in match_notes(ref_i, ref_p, est_i, est_p, onset_tolerance)]

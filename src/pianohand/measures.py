@@ -92,7 +92,8 @@ def key_press_scores(written, played, step: float = STEP) -> NoteScores:
     return step_scores(key_states(written, steps, step), key_states(played, steps, step))
 
 
-def _arrays(notes) -> tuple[np.ndarray, np.ndarray]:
+def note_arrays(notes) -> tuple[np.ndarray, np.ndarray]:
+    """``notes`` as mir_eval takes them: (n, 2) intervals (each at least 1 ms long) and pitches in Hz."""
     intervals = np.array([[on, max(off, on + 1e-3)] for on, off, _, _ in notes], dtype=float).reshape(-1, 2)
     pitches = 440.0 * 2.0 ** ((np.array([p for _, _, p, _ in notes], dtype=float) - 69.0) / 12.0)
     return intervals, pitches
@@ -106,8 +107,8 @@ def onset_offset_scores(reference, estimate, onset_tolerance: float = 0.05) -> N
     if not reference or not estimate:
         same = float(not reference and not estimate)
         return NoteScores(same, same, same)
-    ref_i, ref_p = _arrays(reference)
-    est_i, est_p = _arrays(estimate)
+    ref_i, ref_p = note_arrays(reference)
+    est_i, est_p = note_arrays(estimate)
     p, r, f = precision_recall_f1(
         ref_i, ref_p, est_i, est_p, onset_tolerance, offset_ratio=OFFSET_RATIO, offset_min_tolerance=OFFSET_MIN
     )
