@@ -2,10 +2,18 @@ import os
 from pathlib import Path
 
 import pytest
+import torch
 
 from pianohand.scene import build_scene
 
 HERE = Path(__file__).resolve().parent
+
+
+def pytest_configure(config) -> None:
+    """On an xdist worker, torch computes on one thread: the workers already fill the cores,
+    and torch's threads spinning against each other's made MDN training 40x slower."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        torch.set_num_threads(1)
 
 
 def menagerie_root() -> str | None:

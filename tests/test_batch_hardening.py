@@ -193,7 +193,8 @@ def test_an_out_that_is_a_file_or_cannot_be_made(finished, tmp_path):
 
 # D. Signals.
 def _cli(*args) -> subprocess.Popen:
-    cmd = [sys.executable, "-c", "from pianohand.cli import app; app()", *map(str, args)]
+    # -X faulthandler: a fatal error in the child prints its stack, which the assertions show.
+    cmd = [sys.executable, "-X", "faulthandler", "-c", "from pianohand.cli import app; app()", *map(str, args)]
     env = {**os.environ, "COLUMNS": "200"}
     return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
@@ -211,7 +212,7 @@ def test_sigterm_stops_play_and_leaves_nothing(tmp_path):
     _wait_for(lambda: out.is_dir() and any(out.glob(".pianohand-*")))
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 2 and b"interrupted" in err and b"Traceback" not in err
+    assert proc.returncode == 2 and b"interrupted" in err and b"Traceback" not in err, (proc.returncode, err[-3000:])
     assert not (tmp_path / "made").exists()
 
 
@@ -224,7 +225,7 @@ def test_sigterm_stops_evaluate_and_its_worker_and_resume_completes(tmp_path):
     _wait_for(lambda: any((out / "pieces").glob("*/.pianohand-*")))
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 2 and b"--resume" in err and b"Traceback" not in err
+    assert proc.returncode == 2 and b"--resume" in err and b"Traceback" not in err, (proc.returncode, err[-3000:])
     time.sleep(3)  # a worker left alive would write its piece now
     assert not list((out / "pieces").rglob("played.mid")) and not list(out.rglob(".pianohand-*"))
     assert (out / "results.jsonl").read_text() == ""
@@ -233,8 +234,11 @@ def test_sigterm_stops_evaluate_and_its_worker_and_resume_completes(tmp_path):
 
 
 def test_a_piece_stopped_by_its_timeout_leaves_no_staging_folder(tmp_path):
-    song = _write(tmp_path / "song.mid", (SONGS / "alle_meine_entchen.mid").read_bytes())
-    done = evaluate_repertoire([str(song)], tmp_path / "out", ONCE, Batch(timeout=2.0))
+    # 240 quarter notes up and down C4-G4: two minutes of music, far more than the timeout,
+    # however fast the machine, and begun (its staging folder made) well within it.
+    notes = [(96 * i, 90, (60, 62, 64, 65, 67, 65, 64, 62)[i % 8]) for i in range(240)]
+    song = _write(tmp_path / "song.mid", midi_bytes(notes))
+    done = evaluate_repertoire([str(song)], tmp_path / "out", ONCE, Batch(timeout=4.0))
     assert [r.status for r in done.rows] == ["timeout"]
     assert not (tmp_path / "out" / done.rows[0].folder).exists()
     assert not list((tmp_path / "out").rglob(".pianohand-*"))

@@ -13,6 +13,9 @@ from pianohand.experiments import EXPERIMENTS, Settings, experiment, run
 from pianohand.experiments.base import finite, placement, read_rows
 from pianohand.experiments.results import write_results
 
+# The experiments run once, in the module's fixture: its tests stay on one worker.
+pytestmark = pytest.mark.xdist_group("experiments")
+
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):

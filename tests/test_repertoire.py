@@ -3,8 +3,8 @@
 Every file of ``../shared/repertoire`` (real pieces from the music21 corpus, one- and
 two-hand) is played as `pianohand play` chooses its hands (the melodies by one hand, the
 piano music by two), unrehearsed and the two-hand pieces cut to their first TWO_HAND_SECONDS
-to keep the suite short: each plays, or stops with one clear line. Edge cases of MIDI
-input play cleanly.
+to keep the suite short: each plays, one test a piece. Edge cases of MIDI input play
+cleanly.
 """
 
 from pathlib import Path
@@ -13,7 +13,6 @@ import mido
 import pretty_midi
 import pytest
 
-from pianohand.errors import PianohandError
 from pianohand.performance import PlayOptions, keyboard_for, play
 from pianohand.plan import Planner
 from pianohand.scene import build_scene
@@ -95,26 +94,19 @@ def test_notes_shorter_than_a_key_repeats_are_one_strike_each_chord(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.skipif(not PIECES, reason="../shared/repertoire is not beside the project")
-def test_every_piece_of_the_repertoire_plays_or_says_why(tmp_path):
-    played = {}
-    for i, piece in enumerate(PIECES):
-        song = piece if piece.parent.name == "one-hand" else _opening(piece, tmp_path)
-        try:
-            perf = play(song, tmp_path / str(i), PlayOptions(rehearse=False, practice=1))
-        except PianohandError as exc:  # a clear one-line error is allowed; a traceback is not
-            assert "\n" not in str(exc) and str(exc)
-            continue
-        r = perf.report
-        played[piece.stem] = r
-        assert r.notes_written == r.notes_planned + sum(v for k, v in r.skipped.items() if k != "duplicate")
-        assert 0.0 < r.note_f1_50ms.f1 <= r.note_f1_plan_50ms.f1 + 1e-12
-        assert r.tempo_factor >= 1.0 - 1e-9  # never faster than written
-    one_hand = [p.stem for p in PIECES if p.parent.name == "one-hand"]
-    assert set(one_hand) <= set(played)  # every melody plays
-    assert min(played[p].note_f1_50ms.f1 for p in one_hand) >= 0.9
-    two_hand = [p.stem for p in PIECES if p.parent.name == "two-hand"]
-    assert set(two_hand) <= set(played)  # every piano piece plays, by two hands
-    assert all(set(played[p].by_hand) == {"left", "right"} for p in two_hand)
+@pytest.mark.parametrize("piece", PIECES, ids=[f"{p.parent.name}/{p.stem}" for p in PIECES])
+def test_every_piece_of_the_repertoire_plays(tmp_path, piece):
+    # A melody plays by one hand, a piano piece by two; neither stops on an error.
+    one_hand = piece.parent.name == "one-hand"
+    song = piece if one_hand else _opening(piece, tmp_path)
+    r = play(song, tmp_path / "out", PlayOptions(rehearse=False, practice=1)).report
+    assert r.notes_written == r.notes_planned + sum(v for k, v in r.skipped.items() if k != "duplicate")
+    assert 0.0 < r.note_f1_50ms.f1 <= r.note_f1_plan_50ms.f1 + 1e-12
+    assert r.tempo_factor >= 1.0 - 1e-9  # never faster than written
+    if one_hand:
+        assert r.note_f1_50ms.f1 >= 0.9
+    else:
+        assert set(r.by_hand) == {"left", "right"}
 
 
 def test_a_note_silent_under_a_held_voice_is_played_with_the_voice_released():
