@@ -89,6 +89,8 @@ def test_hidden_keyboard_is_found_by_pressing_keys():
     assert math.hypot(r.true_pose.x, r.true_pose.y) > 0.03 and abs(r.true_pose.yaw) > math.radians(8)
     assert r.position_error(r.two_key) <= 2e-3 and r.yaw_error(r.two_key) <= math.radians(0.2)
     assert r.position_error(r.n_key) <= 1e-3 and r.yaw_error(r.n_key) <= math.radians(0.1)
-    # Without the calibration the front edge is off by the fingertip's radius.
+
+
+def test_without_the_probes_calibration_the_front_edge_is_off_by_the_fingertips_radius():
     naive = localize_hidden_keyboard(seed=4, finger="ff", calibration=ProbeCalibration(0.0))
     assert naive.position_error(naive.n_key) > 5e-3
