@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from pianohand.motion.trajectory import JointTrajectory
 from pianohand.plan.durations import LEAD_IN, MIN_HOLD, SETTLE
-from pianohand.plan.schedule import early_releases, recovery, release_delay, schedule
+from pianohand.plan.schedule import early_releases, recovery, release_delay, schedule, why_cut
 from pianohand.plan.tempo import Timeline
 from pianohand.plan.types import Build, Chord, Requirements
 from pianohand.press.params import PressParams
@@ -74,7 +74,20 @@ def test_each_note_sounds_at_its_chord_time_and_its_press_leads_by_its_delay():
     assert planned[2].offset == pytest.approx(origin + 2.9)
     (early,) = early_releases(planned)
     assert early.kind == "early release" and early.chord == 1 and early.note == notes[1]
-    assert early.message == f"D4 at 1.00 s released {planned[1].shortened * 1e3:.0f} ms early to free finger 3"
+    cut = planned[1].shortened
+    assert (
+        early.message
+        == f"D4 at 1.00 s released {cut * 1e3:.0f} ms early ({cut / 0.9:.0%} of it): the hand moves to play C5 at 2.00 s"
+    )
+
+
+def test_a_cut_names_what_needs_the_finger():
+    notes = [Note(0.0, 0.5, 60, 64, finger=2), Note(0.5, 0.5, 60, 64, finger=2), Note(1.0, 0.5, 62, 64, finger=2)]
+    chords = [Chord((n,), n.onset) for n in notes]
+    assert why_cut(notes[0], chords[1]) == "finger 2 strikes C4 again at 0.50 s"
+    assert why_cut(notes[1], chords[2]) == "finger 2 plays D4 at 1.00 s"
+    moved = Chord((Note(1.0, 0.5, 64, 64, finger=3),), 1.0, finger_move=(2, 3))
+    assert why_cut(notes[1], moved) == "finger 2 moves over its key for E4 at 1.00 s"
 
 
 @settings(max_examples=100, deadline=None)

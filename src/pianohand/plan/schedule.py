@@ -18,10 +18,10 @@ import numpy as np
 from pianohand.keyboard.notes import note_name
 from pianohand.plan.durations import DEFAULT_RELEASE_DELAY, LEAD_IN, MIN_HOLD
 from pianohand.plan.tempo import Timeline, chord_press_delays, freeing
-from pianohand.plan.types import Adjustment, Build, PlannedNote
+from pianohand.plan.types import Adjustment, Build, Chord, PlannedNote
 from pianohand.press.params import PressParams
 from pianohand.press.profile import HOLD_EASE
-from pianohand.score.score import Score
+from pianohand.score.score import Note, Score
 
 
 def release_delays(params: list[PressParams]) -> np.ndarray:
@@ -77,10 +77,27 @@ def schedule(built: Build, timeline: Timeline, lift_time: float, origin: float |
         lift = offset - release_delay(params[i], release_delays[i], offset - onset)
         if k is not None:  # a longer release starts the lift sooner, never later than the next chord allows
             lift = min(lift, latest - release_delays[i])
+        cut_by = why_cut(n, chords[k]) if shortened > 0 else ""
         planned.append(
-            PlannedNote(n, onset, offset, onset - delays[i], lift, params[i], note_chord[i], shortened, written)
+            PlannedNote(n, onset, offset, onset - delays[i], lift, params[i], note_chord[i], shortened, written, cut_by)
         )
     return planned
+
+
+def why_cut(note: Note, chord: Chord) -> str:
+    """What of ``chord`` needs ``note``'s finger or hand before its written offset: the
+    finger itself (striking the key again, or another), the finger moving over its key while
+    the hand stays, or the hand's move."""
+    when = f"at {chord.onset:.2f} s"
+    again = [n for n in chord.notes if n.finger == note.finger]
+    if again and again[0].pitch == note.pitch:
+        return f"finger {note.finger} strikes {note_name(note.pitch)} again {when}"
+    if again:
+        return f"finger {note.finger} plays {note_name(again[0].pitch)} {when}"
+    names = " ".join(note_name(n.pitch) for n in chord.notes)
+    if chord.finger_move is not None and note.finger in chord.finger_move:
+        return f"finger {note.finger} moves over its key for {names} {when}"
+    return f"the hand moves to play {names} {when}"
 
 
 def lead_in(built: Build, timeline: Timeline) -> float:
@@ -89,18 +106,19 @@ def lead_in(built: Build, timeline: Timeline) -> float:
 
 
 def early_releases(planned: list[PlannedNote]) -> list[Adjustment]:
-    """The notes released before their written offset to free their finger, for the report."""
-    return [
-        Adjustment(
-            "early release",
-            pn.chord,
-            f"{note_name(pn.note.pitch)} at {pn.note.onset:.2f} s released {pn.shortened * 1e3:.0f} ms early to "
-            f"free finger {pn.note.finger}",
-            pn.note,
+    """The notes released before their written offset, by how much and why, for the report."""
+    out = []
+    for pn in planned:
+        if pn.shortened <= 1e-4:
+            continue
+        written = pn.written_offset - pn.onset
+        share = f" ({pn.shortened / written:.0%} of it)" if math.isfinite(written) and written > 0 else ""
+        message = (
+            f"{note_name(pn.note.pitch)} at {pn.note.onset:.2f} s released {pn.shortened * 1e3:.0f} ms early{share}: "
+            f"{pn.cut_by or f'its finger {pn.note.finger} is needed'}"
         )
-        for pn in planned
-        if pn.shortened > 1e-4
-    ]
+        out.append(Adjustment("early release", pn.chord, message, pn.note))
+    return out
 
 
 def refingered(score: Score, planned: list) -> list[Adjustment]:

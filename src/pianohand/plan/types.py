@@ -136,6 +136,7 @@ class PlannedNote:
     chord: int
     shortened: float = 0.0  # s cut from the written (scaled) duration to free the finger
     written_offset: float = float("nan")  # plan time of the written offset (NaN: a rehearsal's press)
+    cut_by: str = ""  # why it was shortened: what of the chord after needs its finger or hand
 
 
 @dataclass(frozen=True, eq=False)
