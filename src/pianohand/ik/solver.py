@@ -39,6 +39,7 @@ TOLERANCE = 1e-3  # success: fingertip within 1 mm of its target
 #: its neighbours.
 HEADING_LIMIT_FACTOR = 2.5
 PHASE1_ITERATIONS = 40
+FIX_ROUNDING = 1e-6  # rad or m: a fixed value this far outside its joint's range is clipped to it
 REFINE_SCALE = 0.003  # weight of the preferences in the refinement phase
 
 
@@ -89,8 +90,9 @@ class HandIK:
         for name, value in (fixed or {}).items():
             j = m.joint(self.hand.prefix + name).id
             lo, hi = m.jnt_range[j]
-            if not lo <= value <= hi:
+            if not lo - FIX_ROUNDING <= value <= hi + FIX_ROUNDING:
                 raise ConfigError(f"cannot fix {name} at {value}: outside its range [{lo}, {hi}]")
+            value = min(max(value, lo), hi)  # a solver's rounding past a limit is clipped, not refused
             m.jnt_range[j] = (value, value)
             self._fixed[int(m.jnt_qposadr[j])] = float(value)
         self.joint_names = tuple(m.joint(i).name for i in range(m.njnt))
