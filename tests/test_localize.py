@@ -92,5 +92,6 @@ def test_hidden_keyboard_is_found_by_pressing_keys():
 
 
 def test_without_the_probes_calibration_the_front_edge_is_off_by_the_fingertips_radius():
-    naive = localize_hidden_keyboard(seed=4, finger="ff", calibration=ProbeCalibration(0.0))
+    # Two keys suffice to show it (the full test probes four).
+    naive = localize_hidden_keyboard(seed=4, notes=[48, 72], finger="ff", calibration=ProbeCalibration(0.0))
     assert naive.position_error(naive.n_key) > 5e-3

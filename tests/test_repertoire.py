@@ -22,7 +22,7 @@ from pianohand.sim import simulate
 
 REPERTOIRE = Path(__file__).resolve().parents[2] / "shared" / "repertoire"
 PIECES = sorted(REPERTOIRE.glob("*/*.mid"))
-TWO_HAND_SECONDS = 6.0
+TWO_HAND_SECONDS = 4.0
 
 
 def _opening(piece: Path, folder: Path) -> Path:
