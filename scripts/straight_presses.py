@@ -7,7 +7,8 @@ another key, the velocity range, and the press delay (stroke start to note-on) o
 presses at velocity 30 or less. The positions are five-finger groups and chords of white
 and black keys (exercises, not the repertoire kept for testing).
 
-Usage: python scripts/straight_presses.py [--hand builtin|menagerie] [--positions "D4 E4 F#4 G4 A4;..."]
+Usage: python scripts/straight_presses.py [--hand builtin|menagerie] [--side right|left]
+       [--positions "D4 E4 F#4 G4 A4;..."]
 """
 
 from __future__ import annotations
@@ -26,7 +27,10 @@ from pianohand.press.straight import Stroke, press_path
 from pianohand.press.trial import run_press, settle
 from pianohand.scene import build_scene
 
-POSITIONS = "C4 D4 E4 F4 G4; D4 E4 F#4 G4 A4; E4 F#4 G#4 A4 B4; - C#4 D#4 F#4 -; A3 C4 E4 - A4; - D4 F4 A4 -"
+POSITIONS = {
+    "right": "C4 D4 E4 F4 G4; D4 E4 F#4 G4 A4; E4 F#4 G#4 A4 B4; - C#4 D#4 F#4 -; A3 C4 E4 - A4; - D4 F4 A4 -",
+    "left": "G3 F3 E3 D3 C3; A3 G3 F#3 E3 D3; B3 A3 G#3 F#3 E3; - A#3 G#3 F#3 -; - E3 C3 A2 -",
+}
 SPEEDS = (0.02, 0.03, 0.05, 0.08, 0.12, 0.18, 0.25, 0.35, 0.5, 0.7)  # m/s through the key's travel
 OVERSHOOTS = (0.010, 0.020)
 
@@ -34,13 +38,14 @@ OVERSHOOTS = (0.010, 0.020)
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--hand", default="builtin")
-    ap.add_argument("--positions", default=POSITIONS, help="';'-separated, a key or '-' for each finger 1-5")
+    ap.add_argument("--side", default="right", choices=sorted(POSITIONS))
+    ap.add_argument("--positions", help="';'-separated, a key or '-' for each finger 1-5 (default: the side's)")
     args = ap.parse_args()
-    scene = build_scene(keyboard="36-96", hand=args.hand)
+    scene = build_scene(keyboard="24-96", hand=args.hand, side=args.side)
     ik = HandIK(scene)
     rows: dict[int, list] = {f.number: [] for f in FINGERS}
     t0, n_paths = time.perf_counter(), 0
-    for spec in args.positions.split(";"):
+    for spec in (args.positions or POSITIONS[args.side]).split(";"):
         keys = spec.split()
         targets = {i + 1: parse_note(k) for i, k in enumerate(keys) if k != "-"}
         try:
@@ -56,7 +61,7 @@ def main() -> None:
                 for speed in SPEEDS:
                     rows[finger.number].append(run_press(scene, ik, ready, path, Stroke(speed=speed)))
     print(
-        f"{args.hand} hand, {sum(map(len, rows.values()))} presses, {n_paths} paths, {time.perf_counter() - t0:.0f} s"
+        f"{args.hand} {args.side} hand, {sum(map(len, rows.values()))} presses, {n_paths} paths, {time.perf_counter() - t0:.0f} s"
     )
     print(
         "| finger | presses | sounded | another key | held and released | velocity | delay at v<=30: median / max (ms) |"

@@ -11,6 +11,7 @@ from pianohand.errors import ConfigError
 from pianohand.hand.fingers import parse_finger
 from pianohand.ik import HandIK
 from pianohand.ik.ready import LIFT_TOLERANCE, finger_joints, press_ready
+from pianohand.press.phrase import Strike, play_phrase
 from pianohand.press.straight import PressPath, Stroke, depth_profile, press_path, timing
 from pianohand.press.trial import run_press, settle
 from pianohand.scene import build_scene
@@ -134,3 +135,33 @@ def test_presses_sound_their_key_alone_louder_and_sooner_the_faster_they_go(plac
         assert all(a.delay > b.delay for a, b in zip(trials, trials[1:]))
     again = run_press(scene, ik, ready, press_path(ik, position, 2), Stroke(speed=0.1))
     assert again == run_press(scene, ik, ready, press_path(ik, position, 2), Stroke(speed=0.1))
+
+
+@pytest.mark.slow
+def test_the_left_hand_presses_each_finger_alone_its_thumb_shifted_the_other_way():
+    scene = build_scene(keyboard="36-84", side="left")
+    ik = HandIK(scene)
+    position = press_ready(ik, {1: 55, 2: 53, 3: 52, 4: 50, 5: 48})  # G3 F3 E3 D3 C3
+    ready = settle(scene, ik, position)
+    for finger in position.targets:
+        trial = run_press(scene, ik, ready, press_path(ik, position, finger), Stroke(speed=0.05))
+        assert trial.clean and 10 <= trial.velocity <= 50, (finger, trial)
+
+
+@pytest.mark.slow
+def test_a_five_finger_melody_plays_in_sixteenths_at_120_bpm_with_the_hand_still():
+    scene = build_scene(keyboard="36-96")
+    ik = HandIK(scene)
+    position = press_ready(ik, {1: 60, 2: 62, 3: 64, 4: 65, 5: 67})  # C4-G4
+    ready = settle(scene, ik, position)
+    paths = {f: press_path(ik, position, f) for f in position.targets}
+    stroke = Stroke(speed=0.12, hold=0.0, lift=0.03)
+    delay = {f: run_press(scene, ik, ready, paths[f], stroke).delay for f in paths}
+    fingers = [parse_finger(f) for f in (1, 2, 3, 4, 5, 4, 3, 2, 1)]
+    strikes = [Strike(f, 0.3 + 0.125 * i - delay[f], stroke) for i, f in enumerate(fingers)]
+    ons = [e for e in play_phrase(scene, ik, ready, paths, strikes) if e.on]
+    assert [e.note for e in ons] == [position.targets[f] for f in fingers]
+    # Each within 20 ms of its sixteenth, its press delay measured from rest.
+    assert all(abs(e.time - (0.3 + 0.125 * i)) < 0.02 for i, e in enumerate(ons)), [e.time for e in ons]
+    with pytest.raises(ConfigError, match="strikes again"):
+        play_phrase(scene, ik, ready, paths, [Strike(fingers[1], 0.0, stroke), Strike(fingers[1], 0.05, stroke)])

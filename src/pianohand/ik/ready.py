@@ -4,9 +4,9 @@ through its key's bed while mount, wrist and the other fingers stay.
 From :meth:`HandIK.solve`'s hover pose the tips reach only 3-18 mm straight down, short of
 the ~21 mm a key needs (``shared/prototypes/task-space-press``). A press-ready position is
 solved in two steps: the whole hand with every skin SINK into its key (the thumb's target
-THUMB_SHIFT toward the higher keys, where its tip swings as it presses) fixes mount, wrist
-and the palm's arch; then each finger alone, every other joint held, is lifted back to its
-hover point in LIFT_STEPS steps, so each keeps the room below it.
+THUMB_SHIFT toward the fingers, as its tip swings away from them when it presses) fixes
+mount, wrist and the palm's arch; then each finger alone, every other joint held, is lifted
+back to its hover point in LIFT_STEPS steps, so each keeps the room below it.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from pianohand.ik.solver import HandIK
 from pianohand.keyboard.notes import note_name
 
 SINK = 0.008  # m: every skin this far into its key in the first solve
-THUMB_SHIFT = 0.004  # m: the thumb's first target this far toward the higher keys
+THUMB_SHIFT = 0.004  # m: the thumb's target this far toward the fingers (the right hand's higher keys)
 LIFT_STEPS = 10
 LIFT_TOLERANCE = 1.5e-3  # m: a lifted tip this far from its hover point fails the position
 FIXED_ARCH = ("LFJ5",)  # the little finger's palm joint stays with the palm, as in a real hand
@@ -69,7 +69,8 @@ def press_ready(ik: HandIK, targets: dict, previous: np.ndarray | None = None) -
     """The press-ready position of ``targets`` ({finger: note}, 1-5 fingers, white or black
     keys, spread or crossed); a ConfigError says in one line why none can be made."""
     goals = {parse_finger(f): int(n) for f, n in targets.items()}
-    shift = {f: THUMB_SHIFT * ik.target(f, n).across for f, n in goals.items() if f.is_thumb}
+    toward = 1.0 if ik.hand.side == "right" else -1.0  # toward the fingers: higher keys for the right hand
+    shift = {f: toward * THUMB_SHIFT * ik.target(f, n).across for f, n in goals.items() if f.is_thumb}
     sunk = ik.solve(goals, previous=previous, height=-SINK, offsets=shift or None)  # the thumb presses shifted
     if not sunk.success:
         raise ConfigError(f"no press-ready position for {_names(goals)}: {sunk.reason}")
