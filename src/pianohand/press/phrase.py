@@ -10,20 +10,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from pianohand.errors import ConfigError
 from pianohand.hand.fingers import Finger
-from pianohand.ik.ready import finger_joints
 from pianohand.ik.solver import HandIK
 from pianohand.keyboard.sensing import NoteEvent
 from pianohand.press.straight import PressPath, Stroke, depth_profile, timing
-from pianohand.press.trial import RATE, REST, Ready
+from pianohand.press.trial import RATE, REST, Ready, finger_rows, perform
 from pianohand.scene import Scene
-from pianohand.sim import Simulator
-
-_STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
 @dataclass(frozen=True)
@@ -70,8 +65,7 @@ def reference(
         if not mine:
             continue
         q = path.at(depths(path, mine, times))
-        moved = [ik.joint_names.index(j) for j in finger_joints(ik, f)]
-        rows = np.flatnonzero(np.any(np.abs(ready.A[:, moved]) > 1e-9, axis=1))
+        rows = finger_rows(ready, ik, f)
         ctrl[:, rows] += (q - ready.position.q) @ ready.A[rows].T
     return times, ctrl
 
@@ -80,11 +74,4 @@ def play_phrase(
     scene: Scene, ik: HandIK, ready: Ready, paths: dict[Finger, PressPath], strikes: list[Strike]
 ) -> list[NoteEvent]:
     """``strikes`` simulated from ``ready``: the keyboard's events, times from the phrase's start."""
-    data = mujoco.MjData(scene.model)
-    mujoco.mj_setState(scene.model, data, ready.state, _STATE)
-    data.ctrl[:] = ready.hold
-    mujoco.mj_forward(scene.model, data)
-    start = float(data.time)
-    times, ctrl = reference(ready, ik, paths, strikes)
-    events = Simulator(scene, data).track(times, ctrl, angles=False).events
-    return [NoteEvent(e.time - start, e.note, e.velocity, e.on) for e in events]
+    return perform(scene, ready, *reference(ready, ik, paths, strikes))

@@ -13,8 +13,10 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from pianohand.hand.fingers import Finger
 from pianohand.ik.ready import Position, finger_joints
 from pianohand.ik.solver import HandIK
+from pianohand.keyboard.sensing import NoteEvent
 from pianohand.press.straight import PressPath, Stroke, depth_profile, timing
 from pianohand.scene import Scene
 from pianohand.sim import Simulator
@@ -75,31 +77,41 @@ def reference(ready: Ready, ik: HandIK, path: PressPath, stroke: Stroke) -> tupl
     its joints, every other servo holds."""
     times = np.arange(0.0, timing(path, stroke).duration + REST + 0.5 / RATE, 1.0 / RATE)
     q = path.at(depth_profile(path, stroke, times))
-    moved = [ik.joint_names.index(j) for j in finger_joints(ik, path.finger)]
-    rows = np.flatnonzero(np.any(np.abs(ready.A[:, moved]) > 1e-9, axis=1))
+    rows = finger_rows(ready, ik, path.finger)
     ctrl = np.tile(ready.hold, (times.size, 1))
     ctrl[:, rows] += (q - ready.position.q) @ ready.A[rows].T
     return times, ctrl
 
 
-def run_press(scene: Scene, ik: HandIK, ready: Ready, path: PressPath, stroke: Stroke) -> Trial:
-    """``stroke`` of ``path``'s finger from ``ready``, simulated: what the keyboard sounded."""
+def finger_rows(ready: Ready, ik: HandIK, finger: Finger) -> np.ndarray:
+    """The servos (control rows) that ``finger``'s press joints drive."""
+    moved = [ik.joint_names.index(j) for j in finger_joints(ik, finger)]
+    return np.flatnonzero(np.any(np.abs(ready.A[:, moved]) > 1e-9, axis=1))
+
+
+def perform(scene: Scene, ready: Ready, times: np.ndarray, ctrl: np.ndarray) -> list[NoteEvent]:
+    """``ctrl`` at ``times`` followed from ``ready``: the keyboard's events, times from the start."""
     data = mujoco.MjData(scene.model)
     mujoco.mj_setState(scene.model, data, ready.state, _STATE)
     data.ctrl[:] = ready.hold
     mujoco.mj_forward(scene.model, data)
     start = float(data.time)
-    times, ctrl = reference(ready, ik, path, stroke)
     events = Simulator(scene, data).track(times, ctrl, angles=False).events
+    return [NoteEvent(e.time - start, e.note, e.velocity, e.on) for e in events]
+
+
+def run_press(scene: Scene, ik: HandIK, ready: Ready, path: PressPath, stroke: Stroke) -> Trial:
+    """``stroke`` of ``path``'s finger from ``ready``, simulated: what the keyboard sounded."""
+    events = perform(scene, ready, *reference(ready, ik, path, stroke))
     ons = [e for e in events if e.on and e.note == path.note]
-    lift = start + timing(path, stroke).edges[3]
+    lift = timing(path, stroke).edges[3]
     offs = [e.time for e in events if not e.on and e.note == path.note]
     held = bool(ons) and not any(t < lift for t in offs)
     released = bool(ons) and any(t >= lift for t in offs)
     return Trial(
         path.note,
         int(ons[0].velocity) if ons else 0,
-        float(ons[0].time - start) if ons else math.nan,
+        float(ons[0].time) if ons else math.nan,
         tuple((e.note, int(e.velocity)) for e in events if e.on and e.note != path.note),
         held,
         released,
