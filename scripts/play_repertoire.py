@@ -1,7 +1,9 @@
 """Play every MIDI file of a folder as `pianohand play` does and print a table per piece.
 
 Per piece: note F1 at 50 ms against the score as written (a skipped note is a miss) and
-against the plan, the tempo factor (played length / written length; 1.0 is the written
+against the plan; the field's measures (note F1 with offsets, RoboPianist's key-press F1 at
+the written times, the unwarped note F1), the offset error against the score, the median of
+held / written durations and the notes cut by more than 20 % of their length; the tempo factor (played length / written length; 1.0 is the written
 tempo), onset error (median / p95 over matched notes), velocity MAE, the notes skipped by
 reason, the places slowed down for the hand, the times two hands touched (a fault), the practice (runs made, the one performed,
 velocity MAE by run), planning time per note over every run, the simulation's real-time
@@ -31,6 +33,12 @@ COLUMNS = (
     "piece",
     "notes",
     "F1 50 ms (written / plan)",
+    "F1 onsets + offsets",
+    "key-press F1 (RoboPianist's)",
+    "unwarped F1",
+    "offset error vs score, median ms",
+    "held / written, median",
+    "cut > 20 %",
     "tempo factor",
     "onset error median / p95 ms",
     "velocity MAE",
@@ -55,10 +63,16 @@ def row(path: Path, options: PlayOptions) -> tuple[list[str], dict | None]:
     wall = time.perf_counter() - t0
     r, plan, practice = perf.report, perf.plan, perf.info["practice"]
     slowed = sum(1 for a in plan.adjustments if a.kind == "slowed")
+    cut = sum(1 for n in plan.notes if n.shortened > 0.2 * (n.written_offset - n.onset))
     o = r.onset_error_ms
     figures = {
         "f1": r.note_f1_50ms.f1,
         "f1_plan": r.note_f1_plan_50ms.f1,
+        "f1_offsets": r.note_f1_offsets.f1,
+        "key_press": r.key_press_f1.f1,
+        "unwarped": r.note_f1_unwarped.f1,
+        "offset": r.offset_error_ms["median"],
+        "held": r.durations["median_ratio"],
         "tempo": r.tempo_factor,
         "median": o["median"],
         "p95": o["p95"],
@@ -72,6 +86,12 @@ def row(path: Path, options: PlayOptions) -> tuple[list[str], dict | None]:
         path.stem,
         str(r.notes_written),
         f"{r.note_f1_50ms.f1:.3f} / {r.note_f1_plan_50ms.f1:.3f}",
+        f"{r.note_f1_offsets.f1:.3f}",
+        f"{r.key_press_f1.f1:.3f}",
+        f"{r.note_f1_unwarped.f1:.3f}",
+        f"{r.offset_error_ms['median']:.0f}",
+        f"{r.durations['median_ratio']:.2f}",
+        str(cut),
         f"{r.tempo_factor:.2f}",
         f"{o['median']:.1f} / {o['p95']:.1f}",
         f"{r.velocity_mae:.2f}",
@@ -109,7 +129,8 @@ def main() -> None:
     if done:
         m = {k: float(np.mean([d[k] for d in done])) for k in done[0]}
         print(
-            f"| mean of {len(done)} of {len(files)} | | {m['f1']:.3f} / {m['f1_plan']:.3f} | {m['tempo']:.2f} | "
+            f"| mean of {len(done)} of {len(files)} | | {m['f1']:.3f} / {m['f1_plan']:.3f} | {m['f1_offsets']:.3f} | "
+            f"{m['key_press']:.3f} | {m['unwarped']:.3f} | {m['offset']:.0f} | {m['held']:.2f} | | {m['tempo']:.2f} | "
             f"{m['median']:.1f} / {m['p95']:.1f} | {m['mae']:.2f} | | | | {m['ms_per_note']:.1f} | {m['realtime']:.1f} | "
             f"{m['wall']:.1f} |"
         )

@@ -16,9 +16,10 @@ THESIS = {"method": "two keys pressed by hand at the keyboard's ends (no error r
 
 def _rows(settings: Settings, progress):
     cal = calibrate_probe("ff", keyboard="full")
+    notes = list(NOTES[::2] if settings.quick else NOTES)  # a quick run checks the outputs: two keys do
     for k in range(settings.count(50)):
         try:
-            r = localize_hidden_keyboard(seed=settings.seed + k, notes=list(NOTES), finger="ff", calibration=cal)
+            r = localize_hidden_keyboard(seed=settings.seed + k, notes=notes, finger="ff", calibration=cal)
         except PianohandError as exc:  # a key the search did not find: a failed trial, recorded
             yield {"trial": k, "seed": settings.seed + k, "method": "failed", "error": str(exc)}
             progress(1)
