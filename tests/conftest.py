@@ -9,6 +9,13 @@ from pianohand.scene import build_scene
 HERE = Path(__file__).resolve().parent
 
 
+def pytest_xdist_auto_num_workers(config) -> int:
+    """``-n auto``: one worker more than the cores, at most 4. Many tests wait on the
+    processes they start, and a third worker fills that time: on 2 cores the suite took
+    354 s with 3 workers and 398 s with 2."""
+    return min(4, (os.cpu_count() or 1) + 1)
+
+
 def pytest_configure(config) -> None:
     """On an xdist worker, torch computes on one thread: the workers already fill the cores,
     and torch's threads spinning against each other's made MDN training 40x slower."""
