@@ -67,7 +67,8 @@ def pinned(ik: HandIK, q: np.ndarray, finger: "Finger | int | str") -> HandIK:
 
 def press_ready(ik: HandIK, targets: dict, previous: np.ndarray | None = None) -> Position:
     """The press-ready position of ``targets`` ({finger: note}, 1-5 fingers, white or black
-    keys, spread or crossed); a ConfigError says in one line why none can be made."""
+    keys); a ConfigError says in one line why none can be made. Compact positions are made;
+    spread ones (C4 E4 G4 C5) and crossings (the thumb under) are refused as yet."""
     goals = {parse_finger(f): int(n) for f, n in targets.items()}
     toward = 1.0 if ik.hand.side == "right" else -1.0  # toward the fingers: higher keys for the right hand
     shift = {f: toward * THUMB_SHIFT * ik.target(f, n).across for f, n in goals.items() if f.is_thumb}

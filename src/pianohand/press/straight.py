@@ -169,7 +169,8 @@ def timing(path: PressPath, stroke: Stroke) -> Timing:
 
 def depth_profile(path: PressPath, stroke: Stroke, times: np.ndarray, start: float = 0.0) -> np.ndarray:
     """The tip's depth below the hover point at ``times`` (s from the stroke's start), which
-    begins ``start`` m down: C1 and never back up until the lift."""
+    begins ``start`` m down: continuous, never back up until the lift, and C1 where the
+    approach has room to reach the stroke's speed."""
     t = np.asarray(times, dtype=float)
     when = timing(path, stroke)
     a, b, c, h, e = when.edges
