@@ -120,7 +120,11 @@ class Key:
     @property
     def front_travel(self) -> float:
         """Drop of the front edge at the hard stop."""
-        return self.length * math.sin(self.max_angle)
+        return self.travel_at(0.0)
+
+    def travel_at(self, depth: float) -> float:
+        """Drop at the hard stop of the key's top ``depth`` m behind its front edge."""
+        return (self.length - depth) * math.sin(self.max_angle)
 
     @property
     def center_x(self) -> float:

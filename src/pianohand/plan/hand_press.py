@@ -95,7 +95,7 @@ class HandPresser:
             key = kb.key(n.pitch)
             depth[n.finger] = hand.BLACK_DEPTH if key.black else (hand.BESIDE_BLACK_DEPTH if black else hand.DEPTH)
             spec_depth[n.finger] = self.ik.spec.black_depth if key.black else hand.DEPTH
-            travel[n.finger] = (key.length - depth[n.finger]) * math.sin(key.max_angle)
+            travel[n.finger] = key.travel_at(depth[n.finger])
         deepest = max(travel.values())
         return ({f: rot[:, 1] * (depth[f] - spec_depth[f]) + rot[:, 2] * (deepest - travel[f]) for f in depth}, deepest)
 

@@ -68,8 +68,7 @@ class PressPath:
 def key_travel(ik: HandIK, note: int) -> float:
     """The drop (m) of ``note``'s top at the contact point, hinge to stop."""
     key = ik.scene.keyboard.key(note)
-    depth = ik.spec.black_depth if key.black else ik.spec.white_depth
-    return (key.length - depth) * float(np.sin(key.max_angle))
+    return key.travel_at(ik.spec.black_depth if key.black else ik.spec.white_depth)
 
 
 def hover_height(ik: HandIK, finger: Finger) -> float:
