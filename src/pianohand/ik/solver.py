@@ -145,10 +145,15 @@ class HandIK:
             out[f] = np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in bodies and m.geom_contype[g]])
         return out
 
+    def hover_height(self, finger: "Finger | int | str") -> float:
+        """The skin's height (m) over its key at ``finger``'s hover point (the thumb's own, if set)."""
+        if parse_finger(finger).is_thumb and self.spec.thumb_height is not None:
+            return self.spec.thumb_height
+        return self.spec.height
+
     def target(self, finger: "Finger | int | str", note: int, height: float | None = None) -> KeyTarget:
         f = parse_finger(finger)
-        if height is None and f.is_thumb and self.spec.thumb_height is not None:
-            height = self.spec.thumb_height
+        height = self.hover_height(f) if height is None else height
         return key_target(
             self.scene.keyboard, self.scene.keyboard_pose, note, self.hand.finger(f).tip_radius, self.spec, height
         )

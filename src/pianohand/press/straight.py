@@ -71,13 +71,6 @@ def key_travel(ik: HandIK, note: int) -> float:
     return key.travel_at(ik.spec.black_depth if key.black else ik.spec.white_depth)
 
 
-def hover_height(ik: HandIK, finger: Finger) -> float:
-    """The skin's height (m) over its key at the hover point."""
-    if finger.is_thumb and ik.spec.thumb_height is not None:
-        return ik.spec.thumb_height
-    return ik.spec.height
-
-
 def press_path(ik: HandIK, position: Position, finger: "Finger | int | str", overshoot: float = OVERSHOOT) -> PressPath:
     """``finger``'s straight-down path in ``position``, to ``overshoot`` m past the key's bed."""
     f = parse_finger(finger)
@@ -86,7 +79,7 @@ def press_path(ik: HandIK, position: Position, finger: "Finger | int | str", ove
     if not 0.0 <= overshoot <= 0.03:
         raise ConfigError(f"overshoot must be within 0-30 mm past the key's bed, got {overshoot * 1e3:.1f} mm")
     note = position.targets[f]
-    touch = hover_height(ik, f)
+    touch = ik.hover_height(f)
     bed = touch + key_travel(ik, note)
     depth = np.linspace(0.0, bed + overshoot, WAYPOINTS)
     alone = pinned(ik, position.q, f)
