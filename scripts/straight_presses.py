@@ -23,8 +23,9 @@ from pianohand.hand.fingers import FINGERS
 from pianohand.ik import HandIK
 from pianohand.ik.ready import press_ready
 from pianohand.keyboard.notes import parse_note
+from pianohand.press.settled import settle
 from pianohand.press.straight import Stroke, press_path
-from pianohand.press.trial import run_press, settle
+from pianohand.press.trial import run_press
 from pianohand.scene import build_scene
 
 POSITIONS = {

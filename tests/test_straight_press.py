@@ -1,6 +1,7 @@
 """Press-ready positions and straight presses (pianohand.ik.ready, pianohand.press.straight,
-pianohand.press.trial): every finger hovers where it should with the hand placed, its path
-goes straight down its key, and a press sounds its key alone, louder the faster it descends."""
+.settled, .trial and .phrase): every finger hovers where it should with the hand placed, its
+path goes straight down its key, and a press sounds its key alone, louder the faster it
+descends."""
 
 import numpy as np
 import pytest
@@ -12,8 +13,9 @@ from pianohand.hand.fingers import parse_finger
 from pianohand.ik import HandIK
 from pianohand.ik.ready import LIFT_TOLERANCE, finger_joints, press_ready
 from pianohand.press.phrase import Strike, play_phrase
+from pianohand.press.settled import settle
 from pianohand.press.straight import PressPath, Stroke, depth_profile, press_path, timing
-from pianohand.press.trial import run_press, settle
+from pianohand.press.trial import run_press
 from pianohand.scene import build_scene
 
 FIVE = {1: 62, 2: 64, 3: 66, 4: 67, 5: 69}  # D4 E4 F#4 G4 A4: one black key

@@ -16,8 +16,8 @@ from pianohand.errors import ConfigError
 from pianohand.hand.fingers import Finger
 from pianohand.ik.solver import HandIK
 from pianohand.keyboard.sensing import NoteEvent
+from pianohand.press.settled import RATE, REST, Ready, finger_rows, perform
 from pianohand.press.straight import PressPath, Stroke, depth_profile, timing
-from pianohand.press.trial import RATE, REST, Ready, finger_rows, perform
 from pianohand.scene import Scene
 
 
