@@ -3,8 +3,8 @@
 Per piece: note F1 at 50 ms against the score as written (a skipped note is a miss) and
 against the plan; the field's measures (note F1 with offsets, RoboPianist's key-press F1 at
 the written times, the unwarped note F1), the offset error against the score, the median of
-held / written durations and the notes cut by more than 20 % of their length; the tempo factor (played length / written length; 1.0 is the written
-tempo), onset error (median / p95 over matched notes), velocity MAE, the notes skipped by
+held / written durations and the notes cut by more than 20 % of their length; the tempo
+factor (played length / written length; 1.0 is the written tempo), onset error (median / p95 over matched notes), velocity MAE, the notes skipped by
 reason, the places slowed down for the hand, the times two hands touched (a fault), the practice (runs made, the one performed,
 velocity MAE by run), planning time per note over every run, the simulation's real-time
 factor and the wall time of the whole play; then the means. A file that cannot be played

@@ -1,8 +1,9 @@
 """Straight presses from press-ready hand positions, finger by finger: what they sound.
 
 Each position is solved press-ready (pianohand.ik.ready), settled, and each of its fingers
-presses its key straight down (pianohand.press.straight) at every speed and overshoot; every press starts from the settled position. Per finger (the thumb on its own
-line) it prints the presses, the share that sounded their key, the share that sounded
+presses its key straight down (pianohand.press.straight) at every speed and overshoot;
+every press starts from the settled position. Per finger (the thumb on its own line) it
+prints the presses, the share that sounded their key, the share that sounded
 another key, the velocity range, and the press delay (stroke start to note-on) of the
 presses at velocity 30 or less. The positions are five-finger groups and chords of white
 and black keys (exercises, not the repertoire kept for testing).
